@@ -1,0 +1,141 @@
+//! Rigorous enclosures of `√`, `sin` and `cos`.
+//!
+//! `sin`/`cos` do not rely on the accuracy of the platform's libm: the argument
+//! is reduced by `π/2` with a two-part constant in interval arithmetic, and the
+//! reduced sine and cosine are Taylor polynomials evaluated in interval
+//! arithmetic plus a Lagrange remainder. Proof: `proofs/interval_sin_cos.md`.
+
+use super::round::*;
+use super::Interval;
+use crate::error::{Error, Result};
+
+/// First 33 bits of `π/2`, so that `n · PIO2_HI` is exact for `|n| < 2^20`.
+const PIO2_HI: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+/// The float nearest to `π/2 − PIO2_HI`; the true tail is within half an ulp.
+const PIO2_TAIL: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
+/// Beyond this magnitude the reduction is not attempted and `[-1, 1]` is returned.
+const MAX_REDUCIBLE: f64 = 1_048_576.0; // 2^20
+/// Taylor terms: with `|r| ≤ 0.786`, the remainders are below `1e-22`.
+const TAYLOR_TERMS: u32 = 10;
+
+/// Interval enclosing `π/2`.
+pub fn pio2() -> Interval {
+    Interval::new(PIO2_HI, PIO2_HI).unwrap() + Interval::from_rounded(down(PIO2_TAIL), up(PIO2_TAIL))
+}
+
+/// Interval enclosing `π`.
+pub fn pi() -> Interval {
+    pio2() * 2.0
+}
+
+impl Interval {
+    /// `{√x : x ∈ self, x ≥ 0}`.
+    ///
+    /// # Errors
+    /// `Domain` if the whole interval is negative.
+    pub fn sqrt(self) -> Result<Interval> {
+        if self.hi() < 0.0 {
+            return Err(Error::domain(format!("square root of a negative interval {self}")));
+        }
+        Ok(Interval::from_rounded(sqrt_down(self.lo().max(0.0)), sqrt_up(self.hi())))
+    }
+
+    /// `{sin x : x ∈ self}`.
+    pub fn sin(self) -> Interval {
+        periodic_range(self, Interval::ZERO, sin_point)
+    }
+
+    /// `{cos x : x ∈ self}` (`cos x = sin(x + π/2)`, critical points shifted).
+    pub fn cos(self) -> Interval {
+        periodic_range(self, pio2(), cos_point)
+    }
+}
+
+/// Rigorous enclosures of `sin x` and `cos x` at one float `x`.
+pub fn sin_cos_point(x: f64) -> (Interval, Interval) {
+    if !x.is_finite() || x.abs() > MAX_REDUCIBLE {
+        return (Interval::UNIT, Interval::UNIT);
+    }
+    let n = (x / std::f64::consts::FRAC_PI_2).round();
+    let xi = Interval::point(x);
+    let r = (xi - Interval::point(n * PIO2_HI)) - Interval::point(n) * Interval::from_rounded(down(PIO2_TAIL), up(PIO2_TAIL));
+    let (s, c) = (sin_reduced(r), cos_reduced(r));
+    let (s, c) = match (n as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    };
+    (clamp_unit(s), clamp_unit(c))
+}
+
+fn sin_point(x: f64) -> Interval {
+    sin_cos_point(x).0
+}
+
+fn cos_point(x: f64) -> Interval {
+    sin_cos_point(x).1
+}
+
+fn clamp_unit(v: Interval) -> Interval {
+    Interval::from_rounded(v.lo().max(-1.0), v.hi().min(1.0))
+}
+
+/// `sin r` for a narrow `r` with `|r| ≤ π/4 + ε`: nested Taylor polynomial
+/// `r(1 − r²/(2·3)(1 − r²/(4·5)(…)))` plus the remainder `|r|^(2K+3)/(2K+3)!`.
+fn sin_reduced(r: Interval) -> Interval {
+    let r2 = r.sqr();
+    let mut s = Interval::ONE;
+    for k in (1..=TAYLOR_TERMS).rev() {
+        let d = (2 * k) as f64 * (2 * k + 1) as f64;
+        s = Interval::ONE - r2 * s / Interval::point(d);
+    }
+    r * s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 3))
+}
+
+/// `cos r`: `1 − r²/(1·2)(1 − r²/(3·4)(…))` plus `|r|^(2K+2)/(2K+2)!`.
+fn cos_reduced(r: Interval) -> Interval {
+    let r2 = r.sqr();
+    let mut s = Interval::ONE;
+    for k in (1..=TAYLOR_TERMS).rev() {
+        let d = (2 * k - 1) as f64 * (2 * k) as f64;
+        s = Interval::ONE - r2 * s / Interval::point(d);
+    }
+    s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 2))
+}
+
+/// Upper bound of `m^p / p!`.
+fn lagrange_bound(m: f64, p: u32) -> f64 {
+    (1..=p).fold(1.0, |acc, i| div_up(mul_up(acc, m), i as f64))
+}
+
+fn symmetric(b: f64) -> Interval {
+    Interval::from_rounded(-b, b)
+}
+
+/// Range of a `2π`-periodic function shaped like `sin(x + shift)` over `x`:
+/// the hull of the end values, plus `1` if a maximum `π/2 − shift + 2πm` may
+/// lie inside, plus `−1` if a minimum `−π/2 − shift + 2πm` may.
+fn periodic_range(x: Interval, shift: Interval, point: fn(f64) -> Interval) -> Interval {
+    // Any interval wider than 6.3 > 2π covers a whole period; narrower ones
+    // are handled exactly by the search for extrema below.
+    if !x.is_bounded() || x.mag() > MAX_REDUCIBLE || x.width() >= 6.3 {
+        return Interval::UNIT;
+    }
+    let mut out = point(x.lo()).hull(point(x.hi()));
+    let tau = pi() * 2.0;
+    let may_contain = |peak: Interval| {
+        // Is there an integer m with x.lo ≤ peak + 2πm ≤ x.hi for some value of
+        // the uncertain constants? Enclose (x − peak)/2π and look for an integer.
+        let a = (Interval::point(x.lo()) - peak) / tau;
+        let b = (Interval::point(x.hi()) - peak) / tau;
+        a.lo().ceil() <= b.hi()
+    };
+    if may_contain(pio2() - shift) {
+        out = out.hull(Interval::ONE);
+    }
+    if may_contain(-pio2() - shift) {
+        out = out.hull(-Interval::ONE);
+    }
+    clamp_unit(out)
+}

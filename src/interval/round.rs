@@ -1,0 +1,141 @@
+//! The one place where floating-point rounding direction is decided.
+//!
+//! The hardware rounds to nearest. IEEE-754 guarantees that `+ − × ÷ √` are
+//! correctly rounded, so the exact result lies within one ulp of the computed
+//! one: stepping one float down (`next_down`) or up (`next_up`) gives a sound
+//! lower or upper bound. Every function here carries its direction in its name;
+//! nothing else in the crate may round a bound by any other means.
+//!
+//! Conventions: inputs are not NaN (callers check); an exact result is still
+//! widened by one ulp (cheap and simple, never wrong). Overflow rounds to
+//! `±inf` on the outward side and to `±f64::MAX` on the inward side, which is
+//! sound. Proof: `proofs/interval_rounding.md`.
+
+/// Unit roundoff of binary64 round-to-nearest, `u = 2^-53`.
+pub const UNIT_ROUNDOFF: f64 = 1.0 / 9_007_199_254_740_992.0;
+
+/// Smallest positive subnormal, `2^-1074`; bounds the absolute error that
+/// underflow can add to one multiplication (the true bound is half of it).
+pub const UNDERFLOW_UNIT: f64 = f64::from_bits(1);
+
+#[inline]
+pub fn down(x: f64) -> f64 {
+    x.next_down()
+}
+
+#[inline]
+pub fn up(x: f64) -> f64 {
+    x.next_up()
+}
+
+#[inline]
+pub fn add_down(a: f64, b: f64) -> f64 {
+    (a + b).next_down()
+}
+
+#[inline]
+pub fn add_up(a: f64, b: f64) -> f64 {
+    (a + b).next_up()
+}
+
+#[inline]
+pub fn sub_down(a: f64, b: f64) -> f64 {
+    (a - b).next_down()
+}
+
+#[inline]
+pub fn sub_up(a: f64, b: f64) -> f64 {
+    (a - b).next_up()
+}
+
+/// Lower bound of `a·b`. A product with a zero factor is exactly zero (this
+/// also defines `0·∞ = 0`, the interval-arithmetic convention).
+#[inline]
+pub fn mul_down(a: f64, b: f64) -> f64 {
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        (a * b).next_down()
+    }
+}
+
+/// Upper bound of `a·b`; `0·∞ = 0` as in [`mul_down`].
+#[inline]
+pub fn mul_up(a: f64, b: f64) -> f64 {
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        (a * b).next_up()
+    }
+}
+
+#[inline]
+pub fn div_down(a: f64, b: f64) -> f64 {
+    if a == 0.0 {
+        0.0
+    } else {
+        (a / b).next_down()
+    }
+}
+
+#[inline]
+pub fn div_up(a: f64, b: f64) -> f64 {
+    if a == 0.0 {
+        0.0
+    } else {
+        (a / b).next_up()
+    }
+}
+
+/// Lower bound of `√a` for `a ≥ 0`; never below zero.
+#[inline]
+pub fn sqrt_down(a: f64) -> f64 {
+    if a <= 0.0 {
+        0.0
+    } else {
+        a.sqrt().next_down().max(0.0)
+    }
+}
+
+#[inline]
+pub fn sqrt_up(a: f64) -> f64 {
+    if a <= 0.0 {
+        0.0
+    } else {
+        a.sqrt().next_up()
+    }
+}
+
+/// Upper bound of a sum of non-negative terms, each addition rounded up.
+#[inline]
+pub fn sum_up(terms: impl IntoIterator<Item = f64>) -> f64 {
+    terms.into_iter().fold(0.0, add_up)
+}
+
+/// Upper bound of `γ_n = n·u / (1 − n·u)`, the relative error bound of a
+/// floating-point sum or product chain of depth `n` (Higham, Lemma 3.1).
+/// Infinite when `n·u ≥ 1`, which keeps every bound that uses it sound.
+#[inline]
+pub fn gamma_up(n: usize) -> f64 {
+    let nu = mul_up(n as f64, UNIT_ROUNDOFF);
+    if nu >= 1.0 {
+        return f64::INFINITY;
+    }
+    div_up(nu, sub_down(1.0, nu))
+}
+
+/// Upper bound of the error that `count` floating-point multiplications can
+/// pick up from underflow (absolute, independent of the operands).
+#[inline]
+pub fn underflow_up(count: usize) -> f64 {
+    mul_up(count as f64, UNDERFLOW_UNIT)
+}
+
+/// Upper bound on `|fl(Σ_k a_k b_k) − Σ_k a_k b_k|` for any evaluation order
+/// of a sum of `products` products, given an upper bound `abs_sum ≥ Σ|a_k b_k|`
+/// of the magnitudes and `depth` the largest number of operations any single
+/// term goes through. Proof: `proofs/pz_rounding.md`.
+#[inline]
+pub fn dot_error_up(abs_sum: f64, depth: usize, products: usize) -> f64 {
+    add_up(mul_up(gamma_up(depth), abs_sum), mul_up(2.0, underflow_up(products)))
+}

@@ -1,0 +1,12 @@
+//! `waitr`: certified real-time motion planning for robot arms that carry
+//! unsecured objects, built on sound interval and polynomial-zonotope arithmetic.
+//!
+//! Layers (see `ARCHITECTURE.md`): `interval` → `pz` → … Each module may import
+//! only modules of its own layer or below.
+
+pub mod error;
+pub mod interval;
+pub mod pz;
+pub mod cli;
+
+pub use error::{Error, ErrorKind, Result};

@@ -1,0 +1,311 @@
+//! The sparse polynomial zonotope type, its constructors and accessors.
+
+use super::coeff::{abs, add_up_n};
+use super::exponent::{lane, set_lane, words_for, MAX_DEGREE};
+use super::{IndetId, IndetKind, IndetRegistry};
+use crate::error::{Error, Result};
+use crate::interval::round::{add_up, sub_up};
+use crate::interval::Interval;
+
+/// `{ c + Σ_i g_i x^{α_i} + e : x ∈ [-1,1]^p, |e| ≤ r }` with coefficients in
+/// `R^N` (`N = 1` scalar, `3` vector, `9` row-major 3×3 matrix).
+///
+/// Invariants (checked by `debug_assert` in [`Pz::from_parts`]): `vars` sorted
+/// and unique; every exponent row non-zero, rows unique, lanes ≤ 127; every
+/// coefficient finite; `rem ≥ 0` (possibly `+∞`, the whole space). No
+/// operation mutates its inputs: every operation returns a new value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pz<const N: usize> {
+    pub(crate) vars: Vec<IndetId>,
+    pub(crate) center: [f64; N],
+    pub(crate) rows: Vec<u64>,
+    pub(crate) coeffs: Vec<[f64; N]>,
+    pub(crate) rem: [f64; N],
+}
+
+pub type PzScalar = Pz<1>;
+pub type PzVec3 = Pz<3>;
+pub type PzMat3 = Pz<9>;
+
+/// How [`Pz::from_intervals`] represents an interval's width.
+#[derive(Debug)]
+pub enum IntervalAs<'a> {
+    /// As a fresh indeterminate per component (keeps the dependency).
+    Fresh(&'a mut IndetRegistry),
+    /// As the independent remainder (cheapest; no dependency).
+    Remainder,
+}
+
+impl<const N: usize> Pz<N> {
+    /// The point `c`.
+    ///
+    /// # Panics
+    /// If `c` is not finite.
+    #[track_caller]
+    pub fn constant(c: [f64; N]) -> Self {
+        assert!(c.iter().all(|x| x.is_finite()), "Pz::constant of non-finite {c:?}");
+        Pz { vars: Vec::new(), center: c, rows: Vec::new(), coeffs: Vec::new(), rem: [0.0; N] }
+    }
+
+    /// `c + g · x_id`.
+    #[track_caller]
+    pub fn linear(c: [f64; N], g: [f64; N], id: IndetId) -> Self {
+        Self::from_terms(c, &[(vec![(id, 1)], g)], [0.0; N]).expect("valid linear term")
+    }
+
+    /// Build from monomials given as lists of `(indeterminate, exponent)`.
+    /// Equal monomials are added (exactly: the rounding of the addition is
+    /// absorbed into the remainder).
+    ///
+    /// # Errors
+    /// `Domain` if a number is not finite, `rem` is negative, an exponent
+    /// exceeds [`MAX_DEGREE`], or an indeterminate repeats within a monomial.
+    pub fn from_terms(center: [f64; N], terms: &[(Vec<(IndetId, u8)>, [f64; N])], rem: [f64; N]) -> Result<Self> {
+        if !center.iter().all(|x| x.is_finite()) {
+            return Err(Error::domain(format!("PZ centre is not finite: {center:?}")));
+        }
+        if !rem.iter().all(|&r| r >= 0.0) {
+            return Err(Error::domain(format!("PZ remainder must be non-negative: {rem:?}")));
+        }
+        let mut vars: Vec<IndetId> = terms.iter().flat_map(|(m, _)| m.iter().map(|&(v, _)| v)).collect();
+        vars.sort();
+        vars.dedup();
+        let w = words_for(vars.len());
+        let mut acc = super::exponent::MonoAcc::<N>::new(w, terms.len());
+        let mut abs_sum = abs(&center);
+        let mut center = center;
+        let mut center_merged = false;
+        let mut row = vec![0u64; w];
+        for (mono, g) in terms {
+            if !g.iter().all(|x| x.is_finite()) {
+                return Err(Error::domain(format!("PZ coefficient is not finite: {g:?}")));
+            }
+            row.iter_mut().for_each(|x| *x = 0);
+            for &(v, e) in mono {
+                if e > MAX_DEGREE {
+                    return Err(Error::domain(format!("exponent {e} of {v:?} exceeds {MAX_DEGREE}")));
+                }
+                let l = vars.binary_search(&v).unwrap();
+                if lane(&row, l) != 0 {
+                    return Err(Error::domain(format!("indeterminate {v:?} repeats in one monomial")));
+                }
+                set_lane(&mut row, l, e);
+            }
+            abs_sum = add_up_n(&abs_sum, &abs(g));
+            if row.iter().all(|&x| x == 0) {
+                center_merged = true;
+                for k in 0..N {
+                    center[k] += g[k];
+                }
+            } else {
+                acc.add(&row, *g);
+            }
+        }
+        // Merging sums at most `terms.len() + 1` numbers per coefficient;
+        // without any merge every coefficient is exact.
+        let mut rem = rem;
+        if acc.merged || center_merged {
+            let depth = terms.len() + 1;
+            for k in 0..N {
+                rem[k] = add_up(rem[k], crate::interval::round::dot_error_up(abs_sum[k], depth, 0));
+            }
+        }
+        Ok(Pz::from_parts(vars, center, acc.rows, acc.coeffs, rem).prune())
+    }
+
+    /// Enclose a box: each component `[lo, hi]` becomes `mid + rad · x` with a
+    /// fresh indeterminate, or `mid` with `rad` in the remainder.
+    ///
+    /// # Errors
+    /// `Domain` if an interval is unbounded.
+    pub fn from_intervals(ivs: [Interval; N], how: IntervalAs<'_>) -> Result<Self> {
+        if let Some(bad) = ivs.iter().find(|iv| !iv.is_bounded()) {
+            return Err(Error::domain(format!("cannot enclose the unbounded interval {bad} in a PZ")));
+        }
+        let center = ivs.map(|iv| iv.mid());
+        let rad: [f64; N] = std::array::from_fn(|k| sub_up(center[k], ivs[k].lo()).max(sub_up(ivs[k].hi(), center[k])));
+        match how {
+            IntervalAs::Remainder => Ok(Pz { rem: rad, ..Pz::constant(center) }),
+            IntervalAs::Fresh(reg) => {
+                let mut terms = Vec::new();
+                for k in 0..N {
+                    if rad[k] > 0.0 {
+                        let id = reg.fresh(IndetKind::Fresh, format!("interval component {k}"));
+                        let mut g = [0.0; N];
+                        g[k] = rad[k];
+                        terms.push((vec![(id, 1)], g));
+                    }
+                }
+                Self::from_terms(center, &terms, [0.0; N])
+            }
+        }
+    }
+
+    /// Assemble from raw parts. Callers inside the crate guarantee the invariants.
+    pub(crate) fn from_parts(vars: Vec<IndetId>, center: [f64; N], rows: Vec<u64>, coeffs: Vec<[f64; N]>, rem: [f64; N]) -> Self {
+        let p = Pz { vars, center, rows, coeffs, rem };
+        debug_assert!(p.check_invariants().is_ok(), "{:?}", p.check_invariants());
+        p.sanitize()
+    }
+
+    /// A coefficient that overflowed to a non-finite value is replaced by an
+    /// infinite remainder in its component (sound: the whole line).
+    pub(crate) fn sanitize(mut self) -> Self {
+        if self.center.iter().all(|x| x.is_finite()) && self.coeffs.iter().all(|g| g.iter().all(|x| x.is_finite())) {
+            return self;
+        }
+        for k in 0..N {
+            let bad = !self.center[k].is_finite() || self.coeffs.iter().any(|g| !g[k].is_finite());
+            if bad {
+                self.center[k] = 0.0;
+                self.rem[k] = f64::INFINITY;
+                self.coeffs.iter_mut().for_each(|g| g[k] = 0.0);
+            }
+        }
+        self
+    }
+
+    /// Drop monomials whose coefficient is exactly zero (exact, no rounding).
+    pub(crate) fn prune(mut self) -> Self {
+        if self.coeffs.iter().all(|g| g.iter().any(|&x| x != 0.0)) {
+            return self;
+        }
+        let w = self.words();
+        let mut rows = Vec::with_capacity(self.rows.len());
+        let mut coeffs = Vec::with_capacity(self.coeffs.len());
+        for (i, g) in self.coeffs.iter().enumerate() {
+            if g.iter().any(|&x| x != 0.0) {
+                rows.extend_from_slice(&self.rows[i * w..(i + 1) * w]);
+                coeffs.push(*g);
+            }
+        }
+        self.rows = rows;
+        self.coeffs = coeffs;
+        self
+    }
+
+    pub fn check_invariants(&self) -> Result<()> {
+        if !self.vars.windows(2).all(|w| w[0] < w[1]) {
+            return Err(Error::domain("PZ vars not sorted and unique"));
+        }
+        let w = self.words();
+        if self.rows.len() != w * self.coeffs.len() {
+            return Err(Error::domain("PZ rows and coefficients disagree in length"));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for i in 0..self.len() {
+            let row = self.row(i);
+            if row.iter().all(|&x| x == 0) {
+                return Err(Error::domain("PZ has a zero exponent row"));
+            }
+            if (0..self.vars.len()).any(|l| lane(row, l) > MAX_DEGREE) || super::exponent::overflowed(row) {
+                return Err(Error::domain("PZ exponent above the maximum degree"));
+            }
+            if !seen.insert(row.to_vec()) {
+                return Err(Error::domain("PZ has a repeated exponent row"));
+            }
+        }
+        if !self.rem.iter().all(|&r| r >= 0.0) {
+            return Err(Error::domain("PZ remainder negative or NaN"));
+        }
+        Ok(())
+    }
+
+    #[inline]
+    pub(crate) fn words(&self) -> usize {
+        words_for(self.vars.len())
+    }
+
+    #[inline]
+    pub(crate) fn row(&self, i: usize) -> &[u64] {
+        let w = self.words();
+        &self.rows[i * w..(i + 1) * w]
+    }
+
+    /// Number of dependent monomials (the centre not counted).
+    pub fn len(&self) -> usize {
+        self.coeffs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.coeffs.is_empty()
+    }
+
+    pub fn center(&self) -> [f64; N] {
+        self.center
+    }
+
+    pub fn remainder(&self) -> [f64; N] {
+        self.rem
+    }
+
+    pub fn vars(&self) -> &[IndetId] {
+        &self.vars
+    }
+
+    pub fn coeff(&self, i: usize) -> [f64; N] {
+        self.coeffs[i]
+    }
+
+    /// Exponent of `vars()[l]` in monomial `i`.
+    pub fn exponent(&self, i: usize, l: usize) -> u8 {
+        lane(self.row(i), l)
+    }
+
+    /// Monomial `i` as `(indeterminate, exponent)` pairs with non-zero exponent.
+    pub fn monomial(&self, i: usize) -> Vec<(IndetId, u8)> {
+        (0..self.vars.len()).filter_map(|l| {
+            let e = self.exponent(i, l);
+            (e != 0).then_some((self.vars[l], e))
+        }).collect()
+    }
+
+    /// `Σ|g_i|` plus `|c|`, rounded up: the magnitude that products and
+    /// rounding-error bounds scale with.
+    pub(crate) fn abs_sum_up(&self) -> [f64; N] {
+        self.coeffs.iter().fold(abs(&self.center), |acc, g| add_up_n(&acc, &abs(g)))
+    }
+
+    /// Evaluate the polynomial part at a point (round-to-nearest; for
+    /// diagnostics and optimiser use, not a bound). `x(id)` gives the value
+    /// of each indeterminate.
+    pub fn eval(&self, x: impl Fn(IndetId) -> f64) -> [f64; N] {
+        let vals: Vec<f64> = self.vars.iter().map(|&v| x(v)).collect();
+        let mut out = self.center;
+        for i in 0..self.len() {
+            let mut m = 1.0;
+            for (l, &xv) in vals.iter().enumerate() {
+                let e = self.exponent(i, l);
+                if e != 0 {
+                    m *= xv.powi(e as i32);
+                }
+            }
+            for k in 0..N {
+                out[k] += self.coeffs[i][k] * m;
+            }
+        }
+        out
+    }
+}
+
+impl Pz<1> {
+    /// Scalar constant.
+    #[track_caller]
+    pub fn scalar(c: f64) -> Self {
+        Pz::constant([c])
+    }
+
+    /// `c + g · x_id`, scalar.
+    #[track_caller]
+    pub fn scalar_linear(c: f64, g: f64, id: IndetId) -> Self {
+        Pz::linear([c], [g], id)
+    }
+
+    /// Enclose one interval (see [`Pz::from_intervals`]).
+    ///
+    /// # Errors
+    /// `Domain` if the interval is unbounded.
+    pub fn from_interval(iv: Interval, how: IntervalAs<'_>) -> Result<Self> {
+        Pz::from_intervals([iv], how)
+    }
+}
