@@ -170,7 +170,8 @@ impl Interval {
     pub fn sqr(self) -> Self {
         let m = self.mig();
         let big = self.mag();
-        Interval { lo: mul_down(m, m), hi: mul_up(big, big) }
+        // A square is never negative, even when rounding down underflows.
+        Interval { lo: mul_down(m, m).max(0.0), hi: mul_up(big, big) }
     }
 
     /// `{xⁿ : x ∈ self}` by binary powering of the endpoint magnitudes; the

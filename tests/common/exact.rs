@@ -21,6 +21,10 @@ impl Dy {
         Dy { m: BigInt::zero(), e: 0 }
     }
 
+    pub fn from_big(m: BigInt) -> Dy {
+        Dy { m, e: 0 }
+    }
+
     pub fn from_int(i: i64) -> Dy {
         Dy { m: BigInt::from(i), e: 0 }
     }
@@ -193,6 +197,9 @@ impl Fix {
 /// with a Lagrange remainder, evaluated in directed fixed point.
 pub fn sin_cos(x: &Dy) -> (Fix, Fix) {
     assert!(x.abs().le(&Dy::from_int(64)), "sin_cos only for |x| ≤ 64");
+    if x.signum() == 0 {
+        return (Fix::int(0), Fix::int(1));
+    }
     let xf = Fix::from_dy(x);
     let mut sin = Fix::int(0);
     let mut cos = Fix::int(0);
