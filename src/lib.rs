@@ -7,6 +7,9 @@
 pub mod error;
 pub mod interval;
 pub mod pz;
+pub mod spatial;
+pub mod model;
+pub mod dynamics;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

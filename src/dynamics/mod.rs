@@ -1,0 +1,10 @@
+//! Layer 5: dynamics algorithms, one per file, generic over the number type
+//! where that makes sense (Pinocchio's layout).
+
+mod rnea;
+mod crba;
+mod forward;
+
+pub use crba::{crba, mass_matrix};
+pub use forward::{bias_forces, forward_dynamics, gravity_torques};
+pub use rnea::{rnea, RneaInput, RneaOutput};

@@ -1,0 +1,166 @@
+//! The modified recursive Newton–Euler algorithm (MATH §6, WAITR Alg. 1),
+//! written once for every [`Algebra`]: floats, intervals, PZs.
+//!
+//! With `q̇_a = q̇` and `q̈_a = q̈` it is the ordinary RNEA,
+//! `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)`; with the auxiliary signals it is the
+//! passivity form `M q̈_a + C(q, q̇) q̇_a + G` whose `Ṁ − 2C` is skew-symmetric.
+//! The backward pass also yields the wrench at the object's fixed joint: the
+//! force and moment the tray exerts on the object, in the contact frame,
+//! moment about the contact-frame origin.
+
+use crate::model::{BodyParams, Model};
+use crate::spatial::{Algebra, Mat3, Vec3};
+
+/// Joint-space inputs of one RNEA evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct RneaInput<'a, S> {
+    pub q: &'a [S],
+    pub qd: &'a [S],
+    /// Auxiliary velocity `q̇_a` (`None`: equal to `q̇`).
+    pub qd_aux: Option<&'a [S]>,
+    /// Acceleration `q̈` or auxiliary acceleration `q̈_a`.
+    pub qdd: &'a [S],
+    /// Include gravity (false gives `M q̈ + C q̇` only).
+    pub gravity: bool,
+}
+
+/// Output: joint torques and, when the model has an object, the contact wrench.
+#[derive(Clone, Debug)]
+pub struct RneaOutput<A: Algebra> {
+    pub tau: Vec<A::S>,
+    /// `(force, moment)` on the object in the contact frame.
+    pub contact: Option<(A::V, A::V)>,
+}
+
+/// Motion of the previous body in the forward pass.
+struct Motion<A: Algebra> {
+    omega: A::V,
+    omega_aux: A::V,
+    omega_dot: A::V,
+    accel: A::V,
+}
+
+/// Child-frame expression of a parent-frame vector across joint `(O, Rot)`:
+/// `v_child = Rotᵀ Oᵀ v`.
+fn to_child<A: Algebra>(alg: &A, origin: &Mat3, rot: Option<&A::M>, v: &A::V) -> A::V {
+    let w = alg.const_mt_vec(origin, v);
+    match rot {
+        Some(r) => alg.mt_vec(r, &w),
+        None => w,
+    }
+}
+
+fn to_parent<A: Algebra>(alg: &A, origin: &Mat3, rot: Option<&A::M>, v: &A::V) -> A::V {
+    let w = match rot {
+        Some(r) => alg.m_vec(r, v),
+        None => v.clone(),
+    };
+    alg.const_m_vec(origin, &w)
+}
+
+/// Evaluate the modified RNEA.
+///
+/// # Panics
+/// If a joint vector's length differs from `model.dof()` or `params` does
+/// not have one entry per body (arm links, then the object if present).
+#[track_caller]
+pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
+    let n = model.dof();
+    let bodies = n + model.has_object() as usize;
+    assert!(input.q.len() == n && input.qd.len() == n && input.qdd.len() == n, "rnea: joint vectors must have {n} entries");
+    assert!(input.qd_aux.is_none_or(|v| v.len() == n), "rnea: q̇_a must have {n} entries");
+    assert_eq!(params.len(), bodies, "rnea: one parameter set per body");
+    let qd_aux = input.qd_aux.unwrap_or(input.qd);
+
+    let zero = alg.v_const([0.0; 3]);
+    let g = if input.gravity { model.gravity } else { [0.0; 3] };
+    let mut prev = Motion::<A> { omega: zero.clone(), omega_aux: zero.clone(), omega_dot: zero, accel: alg.v_const(g) };
+    let mut rots: Vec<Option<A::M>> = Vec::with_capacity(bodies);
+    let mut forces: Vec<(A::V, A::V)> = Vec::with_capacity(bodies);
+
+    // Per body: its joint's constant origin (R, p), the rotation (None for
+    // the fixed object joint), the axis and the joint rates.
+    for b in 0..bodies {
+        let (origin, p, axis): (&Mat3, Vec3, Option<Vec3>) = if b < n {
+            let j = &model.joints[b];
+            (&j.origin_rotation, j.origin_translation, Some(j.axis))
+        } else {
+            let o = model.object.as_ref().expect("object body");
+            (&o.rotation, o.translation, None)
+        };
+        let rot = axis.map(|a| alg.rotation(a, &input.q[b], b));
+        let pv = alg.v_const(p);
+        // Linear acceleration of this frame's origin (parent's angular terms).
+        let parent_lin = alg.v_add(
+            &alg.v_add(&prev.accel, &alg.cross(&prev.omega_dot, &pv)),
+            &alg.cross(&prev.omega, &alg.cross(&prev.omega_aux, &pv)),
+        );
+        let accel = to_child(alg, origin, rot.as_ref(), &parent_lin);
+        let w_in = to_child(alg, origin, rot.as_ref(), &prev.omega);
+        let wa_in = to_child(alg, origin, rot.as_ref(), &prev.omega_aux);
+        let wd_in = to_child(alg, origin, rot.as_ref(), &prev.omega_dot);
+        let (omega, omega_aux, omega_dot) = match axis {
+            Some(z) => {
+                let qd_z = alg.s_times_const_v(&input.qd[b], z);
+                (
+                    alg.v_add(&w_in, &qd_z),
+                    alg.v_add(&wa_in, &alg.s_times_const_v(&qd_aux[b], z)),
+                    alg.v_add(&alg.v_add(&wd_in, &alg.cross(&wa_in, &qd_z)), &alg.s_times_const_v(&input.qdd[b], z)),
+                )
+            }
+            None => (w_in, wa_in, wd_in),
+        };
+        let par = &params[b];
+        let accel_com = alg.v_add(
+            &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
+            &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
+        );
+        let force = alg.v_scale(&par.mass, &accel_com);
+        let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
+        forces.push((force, moment));
+        rots.push(rot);
+        prev = Motion { omega, omega_aux, omega_dot, accel };
+    }
+
+    // Backward pass.
+    let mut tau = vec![alg.s_const(0.0); n];
+    let mut f_child: Option<A::V> = None;
+    let mut n_child: Option<A::V> = None;
+    let mut contact = None;
+    for b in (0..bodies).rev() {
+        let par = &params[b];
+        let (ff, nn) = &forces[b];
+        let mut f = ff.clone();
+        let mut m = alg.v_add(&alg.cross(&par.com, ff), nn);
+        if let (Some(fc), Some(nc)) = (&f_child, &n_child) {
+            // Child frame b+1 → frame b.
+            let (origin, p) = if b + 1 < n {
+                (&model.joints[b + 1].origin_rotation, model.joints[b + 1].origin_translation)
+            } else {
+                let o = model.object.as_ref().expect("object");
+                (&o.rotation, o.translation)
+            };
+            let rot = rots[b + 1].as_ref();
+            let fc_here = to_parent(alg, origin, rot, fc);
+            let nc_here = to_parent(alg, origin, rot, nc);
+            m = alg.v_add(&alg.v_add(&m, &nc_here), &alg.cross(&alg.v_const(p), &fc_here));
+            f = alg.v_add(&f, &fc_here);
+        }
+        if b < n {
+            let j = &model.joints[b];
+            let mut t = alg.v_dot_const(&m, j.axis);
+            if j.armature != 0.0 {
+                t = alg.s_add(&t, &alg.s_scale(&input.qdd[b], j.armature));
+            }
+            if j.damping != 0.0 {
+                t = alg.s_add(&t, &alg.s_scale(&input.qd[b], j.damping));
+            }
+            tau[b] = t;
+        } else {
+            contact = Some((f.clone(), m.clone()));
+        }
+        f_child = Some(f);
+        n_child = Some(m);
+    }
+    RneaOutput { tau, contact }
+}

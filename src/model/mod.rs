@@ -1,0 +1,12 @@
+//! Layer 4: the robot model (Pinocchio's Model half of the Model/Data split).
+
+mod builtin;
+mod extras;
+#[allow(clippy::module_inception)]
+mod model;
+mod urdf;
+
+pub use builtin::{builtin, builtin_with, BUILTIN_EXTRAS, BUILTIN_URDF};
+pub use extras::{BodyUncertainty, ContactSpec, Extras, UncertaintySpec};
+pub use model::*;
+pub use urdf::{load_urdf, LoadOptions};
