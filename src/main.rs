@@ -18,6 +18,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Torques, mass matrix and contact wrench at one state (numeric).
+    Dynamics(waitr::cli::dynamics::DynamicsArgs),
+    /// Inspect a model.
+    Model {
+        #[command(subcommand)]
+        what: ModelCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModelCommand {
+    /// Bodies, masses, limits, uncertainty, object and contact frame.
+    Show(waitr::cli::model_show::ModelShowArgs),
 }
 
 fn main() -> ExitCode {
@@ -37,5 +50,7 @@ fn main() -> ExitCode {
     };
     match cli.command {
         Command::Experiment { json } => waitr::cli::experiment::run(json),
+        Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
+        Command::Model { what: ModelCommand::Show(a) } => waitr::cli::model_show::run(&a),
     }
 }

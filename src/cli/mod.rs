@@ -1,4 +1,7 @@
 //! Layer 10: subcommands. Each returns the process exit code
-//! (0 success, 1 a check failed, 2 bad input).
+//! (0 success, 1 a check failed, 2 bad input with one line `error: …`).
 
+pub mod args;
+pub mod dynamics;
 pub mod experiment;
+pub mod model_show;

@@ -1,0 +1,145 @@
+//! End-to-end tests of the `waitr` binary: outputs, JSON keys, and bad input
+//! (exit code 2, exactly one line `error: …` naming the file, field, reason).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn waitr(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_waitr")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+fn tmp(name: &str, text: &str) -> String {
+    let dir: PathBuf = std::env::temp_dir().join(format!("waitr-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+const Z7: &str = "0,0,0,0,0,0,0";
+
+/// A two-joint arm; `$EXTRA` is replaced to make it bad in one way.
+fn arm(extra_joint: &str, link2_inertial: &str) -> String {
+    format!(
+        r#"<robot name="t">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><origin xyz="0 0 0.1" rpy="0 0 0"/><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j2" type="continuous"><origin xyz="0.3 0 0" rpy="0 0 0"/><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/><limit effort="5" velocity="1"/></joint>
+  <link name="l2">{link2_inertial}</link>
+  {extra_joint}
+</robot>"#
+    )
+}
+
+const GOOD_INERTIAL: &str = r#"<inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+
+fn expect_bad_input(args: &[&str], must_mention: &[&str]) {
+    let (code, stdout, stderr) = waitr(args);
+    assert_eq!(code, 2, "{args:?}: exit code {code}, stderr {stderr}");
+    assert!(stdout.is_empty(), "{args:?}: half-written output on stdout: {stdout}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: expected one line, got {stderr:?}");
+    assert!(lines[0].starts_with("error: "), "{args:?}: {stderr}");
+    for m in must_mention {
+        assert!(lines[0].contains(m), "{args:?}: '{}' does not mention '{m}'", lines[0]);
+    }
+}
+
+#[test]
+fn cli_dynamics_json_has_the_stable_keys() {
+    let (code, out, _) = waitr(&["dynamics", "--q", "0.1,-0.2,0.3,-1,0.5,1,0", "--qd", Z7, "--qdd", Z7, "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["tau"].as_array().unwrap().len(), 7);
+    assert_eq!(v["mass_matrix"].as_array().unwrap().len(), 7);
+    let f = v["contact_wrench"]["force"].as_array().unwrap();
+    assert_eq!(f.len(), 3);
+    assert_eq!(v["contact_wrench"]["moment"].as_array().unwrap().len(), 3);
+    // At rest the tray carries the object's weight: |f| = m g.
+    let norm: f64 = f.iter().map(|x| x.as_f64().unwrap().powi(2)).sum::<f64>().sqrt();
+    assert!((norm - 0.1715 * 9.81).abs() < 1e-9, "|f| = {norm}");
+}
+
+#[test]
+fn cli_dynamics_without_object_has_no_contact_wrench() {
+    let urdf = tmp("noobj.urdf", &arm("", GOOD_INERTIAL));
+    let (code, out, err) = waitr(&["dynamics", "--model", &urdf, "--q", "0.1,0.2", "--qd", "0,0", "--qdd", "0,0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v.get("contact_wrench").is_none());
+    assert_eq!(v["tau"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn cli_model_show_lists_bodies_and_object() {
+    let (code, out, _) = waitr(&["model", "show", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["dof"], 7);
+    assert_eq!(v["object"]["link"], "object_link");
+    assert_eq!(v["joints"][0]["position_limit"], serde_json::Value::Null, "joint 1 is continuous");
+    assert_eq!(v["joints"][1]["position_limit"][1], 2.41);
+    assert_eq!(v["joints"][6]["torque_limit"], 29.4);
+    let mi = v["object"]["mass_interval"].as_array().unwrap();
+    assert!(mi[0].as_f64().unwrap() < 0.1715 * 0.97 + 1e-12 && mi[1].as_f64().unwrap() > 0.1715 * 1.03 - 1e-12);
+    let (code, text, _) = waitr(&["model", "show"]);
+    assert_eq!(code, 0);
+    assert!(text.contains("object_link") && text.contains("joint_7"));
+}
+
+#[test]
+fn cli_armature_and_uncertainty_file_are_applied() {
+    let (_, out, _) = waitr(&["model", "show", "--json", "--armature", "1,2,3,4,5,6,7"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["joints"][3]["armature"], 4.0);
+    let unc = tmp("unc.json", r#"{"uncertainty": {"default": {"mass": 0.1, "inertia": 0.1}}, "contact": {"mu_s": [0.5, 0.7], "patch_radius": [0.02, 0.03]}}"#);
+    let (code, out, err) = waitr(&["model", "show", "--json", "--uncertainty-file", &unc]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["contact"]["mu_s"][0], 0.5);
+    let mi = v["object"]["mass_interval"].as_array().unwrap();
+    assert!(mi[0].as_f64().unwrap() <= 0.1715 * 0.9 && mi[1].as_f64().unwrap() >= 0.1715 * 1.1);
+}
+
+#[test]
+fn cli_bad_input_exits_2_with_one_line() {
+    let dyn_args = |model: &str| -> Vec<String> { ["dynamics", "--model", model, "--q", "0,0", "--qd", "0,0", "--qdd", "0,0"].map(String::from).to_vec() };
+    let run = |model: String, must: &[&str]| {
+        let a = dyn_args(&model);
+        let refs: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        expect_bad_input(&refs, must);
+    };
+    run(tmp("malformed.urdf", "<robot name='x'><link name='a'>"), &["malformed.urdf", "malformed URDF"]);
+    run(tmp("negmass.urdf", &arm("", r#"<inertial><mass value="-1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#)), &["negmass.urdf", "l2", "negative mass"]);
+    run(tmp("notpsd.urdf", &arm("", r#"<inertial><mass value="1"/><inertia ixx="1" ixy="5" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#)), &["notpsd.urdf", "l2", "positive semidefinite"]);
+    run(tmp("nanmass.urdf", &arm("", r#"<inertial><mass value="nan"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#)), &["nanmass.urdf", "l2", "finite"]);
+    run(tmp("noinertiatag.urdf", &arm("", r#"<inertial><mass value="1"/></inertial>"#)), &["noinertiatag.urdf"]);
+    run(
+        tmp("prismatic.urdf", &arm(r#"<joint name="slide" type="prismatic"><parent link="l2"/><child link="l3"/><axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint><link name="l3"/>"#, GOOD_INERTIAL)),
+        &["prismatic.urdf", "slide", "unsupported joint type"],
+    );
+    run(
+        tmp("branch.urdf", &arm(r#"<joint name="j3" type="revolute"><parent link="l1"/><child link="l3"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint><link name="l3"/>"#, GOOD_INERTIAL)),
+        &["branch.urdf", "branching"],
+    );
+    run("/nonexistent/robot.urdf".into(), &["/nonexistent/robot.urdf", "cannot read"]);
+    expect_bad_input(&["dynamics", "--q", "0,0", "--qd", Z7, "--qdd", Z7], &["--q", "7 joints"]);
+    expect_bad_input(&["dynamics", "--q", "0,0,nan,0,0,0,0", "--qd", Z7, "--qdd", Z7], &["--q", "value 3", "finite"]);
+    expect_bad_input(&["dynamics", "--q", "0,0,x,0,0,0,0", "--qd", Z7, "--qdd", Z7], &["--q", "value 3", "not a number"]);
+    expect_bad_input(&["dynamics", "--armature", "1,2", "--q", Z7, "--qd", Z7, "--qdd", Z7], &["--armature", "7 joints"]);
+    expect_bad_input(&["dynamics", "--object-link", "nope", "--q", Z7, "--qd", Z7, "--qdd", Z7], &["nope", "does not exist"]);
+    let bad_json = tmp("bad.json", r#"{"uncertainty": {"default": {"mass": -0.1}}}"#);
+    expect_bad_input(&["model", "show", "--uncertainty-file", &bad_json], &["bad.json", "uncertainty.default.mass"]);
+    let unknown = tmp("unknown.json", r#"{"uncertanity": {}}"#);
+    expect_bad_input(&["model", "show", "--uncertainty-file", &unknown], &["unknown.json", "uncertanity"]);
+    expect_bad_input(&["no-such-command"], &["no-such-command"]);
+}
+
+#[test]
+fn cli_experiment_reports_status_and_exits_0() {
+    let (code, out, _) = waitr(&["experiment"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("pz") && out.contains("interval"));
+}
