@@ -10,6 +10,8 @@ pub mod pz;
 pub mod spatial;
 pub mod model;
 pub mod dynamics;
+pub mod trajectory;
+pub mod control;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

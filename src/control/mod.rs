@@ -1,0 +1,1 @@
+//! Layer 6: the robust controller and tracking bounds.
