@@ -662,3 +662,107 @@ fn pz_suite_detects_a_dropped_remainder() {
     assert!(checked > 1000, "checked {checked}");
     assert!(escapes > 0, "the suite could not tell a broken enclosure from a sound one");
 }
+
+#[test]
+fn pz_from_terms_merges_equal_monomials_soundly() {
+    // Equal monomials given twice are added; the rounding of the sum must be
+    // in the remainder. Compare with the exact sum of the terms as given.
+    let tally = Tally::new("pz_from_terms_merge");
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let pool = pool();
+        let mut terms: Vec<(Vec<(IndetId, u8)>, [f64; 1])> = Vec::new();
+        let base = [(pool[0], 1u8)];
+        for _ in 0..rand::Rng::gen_range(r, 1..8) {
+            let mono = if rand::Rng::gen_bool(r, 0.6) { base.to_vec() } else { vec![(pool[rand::Rng::gen_range(r, 0..pool.len())], 2)] };
+            terms.push((mono, [wild(r)]));
+        }
+        if rand::Rng::gen_bool(r, 0.3) {
+            terms.push((vec![], [wild(r)])); // a constant term merges into the centre
+        }
+        let c0 = wild(r);
+        let p = Pz::from_terms([c0], &terms, [0.0]).map_err(|e| e.to_string())?;
+        for _ in 0..POINTS {
+            let x = random_point(r);
+            let mut v = Dy::from_f64(c0);
+            for (mono, g) in &terms {
+                let mut m = Dy::from_f64(g[0]);
+                for (id, e) in mono {
+                    m = m.mul(&Dy::from_f64(x[id]).powi(*e as u32));
+                }
+                v = v.add(&m);
+            }
+            if !tally.check(contains_at(&p, &x, &[v])) {
+                return Err(format!("from_terms merge escape: {terms:?}"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}
+
+#[test]
+fn pz_add_const_contains_exact_shift() {
+    unary_suite::<1, 1>("pz_add_const", GenOpts::default(), |p, _| p.add_const([3.25e7]), |v, _| [v[0].add(&Dy::from_f64(3.25e7))]);
+}
+
+#[test]
+fn pz_product_powi_contains_exact_power() {
+    let gen = GenOpts { max_monomials: 4, ..GenOpts { wild: false, ..GenOpts::default() } };
+    unary_suite::<1, 1>("pz_product_powi", gen, |p, _| p.powi(3), |v, _| [v[0].powi(3)]);
+}
+
+#[test]
+fn pz_taylor_huge_input_falls_back_to_unit_interval() {
+    // (P − c)^(d+1) overflows: the enclosure must be [-1, 1], not a panic.
+    let p = Pz::scalar_linear(0.5, 1e200, IndetId::k(0));
+    for degree in 0..4 {
+        for remainder in [RemainderAs::Independent, RemainderAs::Indeterminate(IndetId::new(IndetKind::Taylor, 1))] {
+            let s = p.sin(&TaylorOptions { degree, remainder });
+            let iv = s.to_interval();
+            assert!(iv.lo() <= -1.0 && iv.hi() >= 1.0, "degree {degree}: {iv}");
+        }
+    }
+}
+
+#[test]
+fn pz_rotation_with_indeterminate_remainders_contains_true_rotation() {
+    let tally = Tally::new("pz_rotation_indeterminate");
+    let (ts, tc) = (IndetId::new(IndetKind::Taylor, 200), IndetId::new(IndetKind::Taylor, 201));
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let gen = GenOpts { wild: false, scale: 0.2, max_monomials: 3, max_exponent: 2, vars: 4, ..GenOpts::default() };
+        let p: Pz<1> = random_pz::<1>(r, gen).add_const([moderate(r, 3.0)]);
+        let so = TaylorOptions { degree: 2, remainder: RemainderAs::Indeterminate(ts) };
+        let co = TaylorOptions { degree: 2, remainder: RemainderAs::Indeterminate(tc) };
+        let out = p.rotation([0.0, 0.0, 1.0], &so, &co);
+        for _ in 0..POINTS {
+            let x = random_point(r);
+            let v = eval_point(&p, &x, &random_rem(r, p.remainder()));
+            let (s, c) = sin_cos(&v[0]);
+            // R = [[c, -s, 0], [s, c, 0], [0, 0, 1]]: some values of the two
+            // remainder indeterminates must reproduce it; entries are affine in
+            // them, so check every entry against its hull over both.
+            let mut ok = true;
+            for (e, want) in [(0usize, c.clone()), (4, c.clone()), (3, s.clone())] {
+                let mut lo = None::<Dy>;
+                let mut hi = None::<Dy>;
+                for a in [-1.0, 1.0] {
+                    for b in [-1.0, 1.0] {
+                        let mut xx = x.clone();
+                        xx.insert(ts, a);
+                        xx.insert(tc, b);
+                        let val = eval_poly(&out, &xx)[e].clone();
+                        lo = Some(match lo { Some(l) if l.le(&val) => l, _ => val.clone() });
+                        hi = Some(match hi { Some(h) if val.le(&h) => h, _ => val });
+                    }
+                }
+                let rem = Dy::from_f64(out.remainder()[e]);
+                ok &= lo.unwrap().sub(&rem).le(&want.lo_dy()) && want.hi_dy().le(&hi.unwrap().add(&rem));
+            }
+            if !tally.check(ok) {
+                return Err(format!("rotation (indeterminate remainders) escape: p = {p:?}"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}

@@ -123,7 +123,12 @@ impl<const N: usize> Pz<N> {
             return Err(Error::domain(format!("cannot enclose the unbounded interval {bad} in a PZ")));
         }
         let center = ivs.map(|iv| iv.mid());
-        let rad: [f64; N] = std::array::from_fn(|k| sub_up(center[k], ivs[k].lo()).max(sub_up(ivs[k].hi(), center[k])));
+        let rad: [f64; N] = std::array::from_fn(|k| {
+            if ivs[k].is_point() { 0.0 } else { sub_up(center[k], ivs[k].lo()).max(sub_up(ivs[k].hi(), center[k])) }
+        });
+        if let Some(k) = (0..N).find(|&k| !rad[k].is_finite()) {
+            return Err(Error::domain(format!("interval {} is too wide to enclose in a PZ (its radius overflows)", ivs[k])));
+        }
         match how {
             IntervalAs::Remainder => Ok(Pz { rem: rad, ..Pz::constant(center) }),
             IntervalAs::Fresh(reg) => {

@@ -4,7 +4,7 @@
 //! interval arithmetic, so an axis that is not a coordinate axis adds only its
 //! rounding to the remainder. Proof: `proofs/pz_rotation.md`.
 
-use super::taylor::TaylorOptions;
+use super::taylor::{RemainderAs, TaylorOptions};
 use super::Pz;
 use crate::interval::{IMat3, IVec3};
 
@@ -22,6 +22,9 @@ impl Pz<1> {
     /// If `axis` is not finite.
     #[track_caller]
     pub fn rotation(&self, axis: [f64; 3], sin_opts: &TaylorOptions, cos_opts: &TaylorOptions) -> Pz<9> {
+        if let (RemainderAs::Indeterminate(a), RemainderAs::Indeterminate(b)) = (sin_opts.remainder, cos_opts.remainder) {
+            debug_assert_ne!(a, b, "sin and cos remainders need distinct indeterminates");
+        }
         let k = IMat3::skew(IVec3::from_f64(axis));
         let k2 = k.mul_mat(k);
         let base = IMat3::IDENTITY + k2;

@@ -89,6 +89,10 @@ fn taylor(p: &Pz<1>, f: Fun, opts: &TaylorOptions) -> Pz<1> {
     let power = power.mul(&delta);
     let inv_fact = inv_fact / Interval::point(d1 as f64);
     let r = derivative(f, d1, sw, cw) * power.to_interval() * inv_fact;
+    if !r.is_bounded() {
+        // The power of P − c overflowed: only the trivial enclosure is left.
+        return Pz { rem: [1.0], ..Pz::scalar(0.0) };
+    }
     let tail = match opts.remainder {
         RemainderAs::Independent => Pz::from_interval(r, super::IntervalAs::Remainder).expect("bounded remainder"),
         RemainderAs::Indeterminate(id) => Pz::scalar(r.mid()).add(&Pz::scalar_linear(0.0, r.rad(), id)),
