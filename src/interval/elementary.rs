@@ -81,32 +81,55 @@ fn clamp_unit(v: Interval) -> Interval {
     Interval::from_rounded(v.lo().max(-1.0), v.hi().min(1.0))
 }
 
+/// Enclosures of `1/((2k)(2k+1))` and `1/((2k−1)(2k))` for `k = 1..=K`, and
+/// upper bounds of `1/(2K+2)!` and `1/(2K+3)!`, computed once by outward division.
+struct TaylorConstants {
+    sin_steps: [Interval; TAYLOR_TERMS as usize + 1],
+    cos_steps: [Interval; TAYLOR_TERMS as usize + 1],
+    inv_fact_cos: f64,
+    inv_fact_sin: f64,
+}
+
+fn constants() -> &'static TaylorConstants {
+    static C: std::sync::OnceLock<TaylorConstants> = std::sync::OnceLock::new();
+    C.get_or_init(|| {
+        let recip = |d: f64| Interval::ONE / Interval::point(d);
+        let inv_fact = |p: u32| (1..=p).fold(1.0, |acc, i| div_up(acc, i as f64));
+        TaylorConstants {
+            sin_steps: std::array::from_fn(|k| if k == 0 { Interval::ONE } else { recip((2 * k) as f64 * (2 * k + 1) as f64) }),
+            cos_steps: std::array::from_fn(|k| if k == 0 { Interval::ONE } else { recip((2 * k - 1) as f64 * (2 * k) as f64) }),
+            inv_fact_cos: inv_fact(2 * TAYLOR_TERMS + 2),
+            inv_fact_sin: inv_fact(2 * TAYLOR_TERMS + 3),
+        }
+    })
+}
+
 /// `sin r` for a narrow `r` with `|r| ≤ π/4 + ε`: nested Taylor polynomial
 /// `r(1 − r²/(2·3)(1 − r²/(4·5)(…)))` plus the remainder `|r|^(2K+3)/(2K+3)!`.
 fn sin_reduced(r: Interval) -> Interval {
+    let c = constants();
     let r2 = r.sqr();
     let mut s = Interval::ONE;
-    for k in (1..=TAYLOR_TERMS).rev() {
-        let d = (2 * k) as f64 * (2 * k + 1) as f64;
-        s = Interval::ONE - r2 * s / Interval::point(d);
+    for k in (1..=TAYLOR_TERMS as usize).rev() {
+        s = Interval::ONE - r2 * s * c.sin_steps[k];
     }
-    r * s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 3))
+    r * s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 3, c.inv_fact_sin))
 }
 
 /// `cos r`: `1 − r²/(1·2)(1 − r²/(3·4)(…))` plus `|r|^(2K+2)/(2K+2)!`.
 fn cos_reduced(r: Interval) -> Interval {
+    let c = constants();
     let r2 = r.sqr();
     let mut s = Interval::ONE;
-    for k in (1..=TAYLOR_TERMS).rev() {
-        let d = (2 * k - 1) as f64 * (2 * k) as f64;
-        s = Interval::ONE - r2 * s / Interval::point(d);
+    for k in (1..=TAYLOR_TERMS as usize).rev() {
+        s = Interval::ONE - r2 * s * c.cos_steps[k];
     }
-    s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 2))
+    s + symmetric(lagrange_bound(r.mag(), 2 * TAYLOR_TERMS + 2, c.inv_fact_cos))
 }
 
-/// Upper bound of `m^p / p!`.
-fn lagrange_bound(m: f64, p: u32) -> f64 {
-    (1..=p).fold(1.0, |acc, i| div_up(mul_up(acc, m), i as f64))
+/// Upper bound of `m^p / p!` given an upper bound of `1/p!`.
+fn lagrange_bound(m: f64, p: u32, inv_fact_up: f64) -> f64 {
+    mul_up(Interval::point(m).powi(p).hi(), inv_fact_up)
 }
 
 fn symmetric(b: f64) -> Interval {
@@ -121,6 +144,9 @@ fn periodic_range(x: Interval, shift: Interval, point: fn(f64) -> Interval) -> I
     // are handled exactly by the search for extrema below.
     if !x.is_bounded() || x.mag() > MAX_REDUCIBLE || x.width() >= 6.3 {
         return Interval::UNIT;
+    }
+    if x.is_point() {
+        return point(x.lo());
     }
     let mut out = point(x.lo()).hull(point(x.hi()));
     let tau = pi() * 2.0;

@@ -278,11 +278,33 @@ impl Sub for Interval {
 
 impl Mul for Interval {
     type Output = Interval;
+    /// Case analysis on the signs (two products in all but the mixed case).
     #[inline]
     fn mul(self, rhs: Interval) -> Interval {
         let (a, b, c, d) = (self.lo, self.hi, rhs.lo, rhs.hi);
-        let lo = mul_down(a, c).min(mul_down(a, d)).min(mul_down(b, c)).min(mul_down(b, d));
-        let hi = mul_up(a, c).max(mul_up(a, d)).max(mul_up(b, c)).max(mul_up(b, d));
+        let (lo, hi) = if a >= 0.0 {
+            if c >= 0.0 {
+                (mul_down(a, c), mul_up(b, d))
+            } else if d <= 0.0 {
+                (mul_down(b, c), mul_up(a, d))
+            } else {
+                (mul_down(b, c), mul_up(b, d))
+            }
+        } else if b <= 0.0 {
+            if c >= 0.0 {
+                (mul_down(a, d), mul_up(b, c))
+            } else if d <= 0.0 {
+                (mul_down(b, d), mul_up(a, c))
+            } else {
+                (mul_down(a, d), mul_up(a, c))
+            }
+        } else if c >= 0.0 {
+            (mul_down(a, d), mul_up(b, d))
+        } else if d <= 0.0 {
+            (mul_down(b, c), mul_up(a, c))
+        } else {
+            (mul_down(a, d).min(mul_down(b, c)), mul_up(a, c).max(mul_up(b, d)))
+        };
         Interval::from_rounded(lo, hi)
     }
 }
