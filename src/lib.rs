@@ -12,6 +12,7 @@ pub mod model;
 pub mod dynamics;
 pub mod trajectory;
 pub mod control;
+pub mod sim;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

@@ -20,6 +20,8 @@ enum Command {
     },
     /// Torques, mass matrix and contact wrench at one state (numeric).
     Dynamics(waitr::cli::dynamics::DynamicsArgs),
+    /// Certified mass-matrix eigenvalue bounds and the tracking bounds they give.
+    CertifyModel(waitr::cli::certify_model::CertifyModelArgs),
     /// Inspect a model.
     Model {
         #[command(subcommand)]
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Experiment { json } => waitr::cli::experiment::run(json),
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
+        Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Model { what: ModelCommand::Show(a) } => waitr::cli::model_show::run(&a),
     }
 }

@@ -160,3 +160,50 @@ impl Model {
         self.joints.iter().map(|j| j.armature).collect()
     }
 }
+
+impl Model {
+    /// A digest of everything the dynamics depend on (kinematics, inertials,
+    /// uncertainty, armature, damping, limits), FNV-1a over the numbers' bits
+    /// in a fixed order. Certificates record it to notice a changed model.
+    pub fn digest(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: f64| {
+            for b in x.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        let inertial = |i: &Inertial, b: &InertialBox, eat: &mut dyn FnMut(f64)| {
+            eat(i.mass);
+            i.com.iter().for_each(|&x| eat(x));
+            i.inertia.iter().flatten().for_each(|&x| eat(x));
+            eat(b.mass.lo());
+            eat(b.mass.hi());
+            b.com.0.iter().for_each(|x| {
+                eat(x.lo());
+                eat(x.hi())
+            });
+            b.inertia.0.iter().flatten().for_each(|x| {
+                eat(x.lo());
+                eat(x.hi())
+            });
+        };
+        for j in &self.joints {
+            j.origin_rotation.iter().flatten().for_each(|&x| eat(x));
+            j.origin_translation.iter().for_each(|&x| eat(x));
+            j.axis.iter().for_each(|&x| eat(x));
+            let (lo, hi) = j.position_limit.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+            for x in [lo, hi, j.velocity_limit, j.torque_limit, j.armature, j.damping] {
+                eat(x);
+            }
+            inertial(&j.inertial, &j.uncertainty, &mut eat);
+        }
+        if let Some(o) = &self.object {
+            o.rotation.iter().flatten().for_each(|&x| eat(x));
+            o.translation.iter().for_each(|&x| eat(x));
+            inertial(&o.inertial, &o.uncertainty, &mut eat);
+        }
+        self.gravity.iter().for_each(|&x| eat(x));
+        format!("{h:016x}")
+    }
+}

@@ -1,0 +1,79 @@
+//! Tracking-error bounds of the robust controller (MATH §4, WAITR Lemma 5)
+//! and the bounds that follow from them: on the applied input and on the
+//! actual acceleration (MATH §5a). Every number is rounded upward.
+//! Proofs: `proofs/control_tracking.md`, `proofs/control_input_bound.md`,
+//! `proofs/control_acceleration_bound.md`.
+
+use crate::error::{Error, Result};
+use crate::interval::round::{add_up, div_up, mul_up, sqrt_up};
+
+/// Gains of the robust passivity-based controller.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Gains {
+    /// `K_r` (the same on every joint).
+    pub k_r: f64,
+    /// Level `V_M` of the invariant set `V(r) ≤ V_M`.
+    pub v_m: f64,
+    /// Decay rate `α` of the robust term.
+    pub alpha: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains { k_r: 5.0, v_m: 1e-2, alpha: 1.0 }
+    }
+}
+
+/// `ε`, `ε_p`, `ε_v` and the constants they rest on.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrackingBounds {
+    pub gains: Gains,
+    pub sigma_m: f64,
+    pub sigma_max: f64,
+    /// `ε ≥ sqrt(2 V_M / σ_m)`: bound on `‖r‖`.
+    pub eps: f64,
+    /// `ε_p ≥ ε / K_r`: bound on every `|e_j|`.
+    pub eps_p: f64,
+    /// `ε_v ≥ 2ε`: bound on every `|ė_j|`.
+    pub eps_v: f64,
+    /// `α ε (σ_M − σ_m) / 2`: what the robust term may add beyond `‖ρ‖`
+    /// (the controller's `V` estimate can exceed `V_M` by at most this much).
+    pub robust_extra: f64,
+}
+
+impl TrackingBounds {
+    /// # Errors
+    /// `Domain` if a gain or eigenvalue bound is not positive and finite.
+    pub fn new(gains: Gains, sigma_m: f64, sigma_max: f64) -> Result<Self> {
+        for (name, x) in [("K_r", gains.k_r), ("V_M", gains.v_m), ("alpha", gains.alpha), ("sigma_m", sigma_m), ("sigma_M", sigma_max)] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(Error::domain(format!("{name} = {x} must be positive and finite")));
+            }
+        }
+        if sigma_max < sigma_m {
+            return Err(Error::domain(format!("sigma_M = {sigma_max} is below sigma_m = {sigma_m}")));
+        }
+        // ε = sqrt(2 V_M / σ_m), each step rounded up; dividing by a lower
+        // bound of σ_m only increases it.
+        let eps = sqrt_up(div_up(mul_up(2.0, gains.v_m), sigma_m));
+        let eps_p = div_up(eps, gains.k_r);
+        let eps_v = mul_up(2.0, eps);
+        let spread = (sigma_max - sigma_m).next_up();
+        let robust_extra = mul_up(mul_up(gains.alpha, eps), mul_up(0.5, spread));
+        Ok(TrackingBounds { gains, sigma_m, sigma_max, eps, eps_p, eps_v, robust_extra })
+    }
+
+    /// Bound on `|v_j|` (and `‖v‖`) of the robust input, given `ρ̄ ≥ ‖ρ‖`.
+    pub fn robust_input_bound(&self, rho_norm: f64) -> f64 {
+        add_up(rho_norm, self.robust_extra)
+    }
+
+    /// Bound on `|q̈_j − q̈_d,j|` of the executed motion (MATH §5a):
+    /// `K_r ε_v + (ρ̄ + v̄ + c̄ ε) / σ_m`, where `ρ̄ ≥ ‖w‖`, `v̄ ≥ ‖v‖` and
+    /// `c̄ ≥ ‖C(q, q̇)‖₂` over the states considered.
+    pub fn acceleration_deviation(&self, rho_norm: f64, c_norm: f64) -> f64 {
+        let v = self.robust_input_bound(rho_norm);
+        let rdot = div_up(add_up(add_up(rho_norm, v), mul_up(c_norm, self.eps)), self.sigma_m);
+        add_up(mul_up(self.gains.k_r, self.eps_v), rdot)
+    }
+}

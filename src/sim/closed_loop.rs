@@ -1,0 +1,77 @@
+//! Closed-loop simulation of the true system: the robust controller tracking
+//! a chain of plans (each executed for `t_p`, the last one to its end, as
+//! the receding-horizon loop chains them), integrated by classical RK4 with
+//! the controller evaluated at every stage (continuous feedback).
+
+use crate::control::RobustController;
+use crate::dynamics::forward_dynamics;
+use crate::error::Result;
+use crate::model::BodyParams;
+use crate::spatial::Float;
+use crate::trajectory::Plan;
+
+/// One integration step's record.
+#[derive(Clone, Debug)]
+pub struct StepRecord {
+    pub t: f64,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    /// Actual acceleration at the start of the step.
+    pub qdd: Vec<f64>,
+    pub q_des: Vec<f64>,
+    pub qd_des: Vec<f64>,
+    pub qdd_des: Vec<f64>,
+    pub u: Vec<f64>,
+    /// `‖ρ‖` bound the controller computed at this state.
+    pub rho_norm: f64,
+    pub lambda: f64,
+}
+
+/// Desired state of the chain at global time `t`.
+pub fn chain_desired(plans: &[Plan], t_p: f64, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let i = ((t / t_p).floor() as usize).min(plans.len() - 1);
+    plans[i].eval(t - i as f64 * t_p)
+}
+
+/// Simulate from the chain's initial desired state (on the plan) until the
+/// last plan ends; `observe` sees every step.
+///
+/// # Errors
+/// `Domain` if the mass matrix is not positive definite at some state.
+pub fn simulate_chain(
+    ctrl: &RobustController<'_>,
+    true_params: &[BodyParams<Float>],
+    plans: &[Plan],
+    t_p: f64,
+    dt: f64,
+    mut observe: impl FnMut(&StepRecord),
+) -> Result<()> {
+    let model = ctrl.model;
+    let n = model.dof();
+    let t_end = t_p * (plans.len() - 1) as f64 + plans.last().expect("at least one plan").t_f;
+    let (mut q, mut qd, _) = chain_desired(plans, t_p, 0.0);
+    let deriv = |t: f64, q: &[f64], qd: &[f64]| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
+        let (qs, qds, qdds) = chain_desired(plans, t_p, t);
+        let c = ctrl.control(q, qd, &qs, &qds, &qdds);
+        Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
+    };
+    let steps = (t_end / dt).round() as usize;
+    for s in 0..steps {
+        let t = s as f64 * dt;
+        let (a1, c1) = deriv(t, &q, &qd)?;
+        let (qs, qds, qdds) = chain_desired(plans, t_p, t);
+        observe(&StepRecord { t, q: q.clone(), qd: qd.clone(), qdd: a1.clone(), q_des: qs, qd_des: qds, qdd_des: qdds, u: c1.u.clone(), rho_norm: c1.rho_norm, lambda: c1.lambda });
+        let add = |x: &[f64], y: &[f64], h: f64| -> Vec<f64> { (0..n).map(|i| x[i] + h * y[i]).collect() };
+        let (q2, v2) = (add(&q, &qd, dt / 2.0), add(&qd, &a1, dt / 2.0));
+        let (a2, _) = deriv(t + dt / 2.0, &q2, &v2)?;
+        let (q3, v3) = (add(&q, &v2, dt / 2.0), add(&qd, &a2, dt / 2.0));
+        let (a3, _) = deriv(t + dt / 2.0, &q3, &v3)?;
+        let (q4, v4) = (add(&q, &v3, dt), add(&qd, &a3, dt));
+        let (a4, _) = deriv(t + dt, &q4, &v4)?;
+        for i in 0..n {
+            q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+    }
+    Ok(())
+}

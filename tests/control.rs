@@ -1,0 +1,218 @@
+//! The controller's guarantees on the true closed loop, the certified
+//! eigenvalue bounds against sampled mass matrices, and the embedded
+//! certificate against a fresh computation.
+
+mod common;
+
+use common::{rng, Tally};
+use rand::Rng;
+use rayon::prelude::*;
+use waitr::control::{Gains, RobustController, TrackingBounds};
+use waitr::dynamics::{certify_eigen_bounds, crba, eigen_bounds_cached, rnea, CacheStatus, EigenBoundOptions, RneaInput};
+use waitr::model::{builtin, Inertial, Model};
+use waitr::sim::simulate_chain;
+use waitr::spatial::Float;
+use waitr::trajectory::{DesiredState, Plan, PlanSettings};
+
+/// Physically consistent parameters in the box: each body's mass and inertia
+/// scaled by factors in [1 − δ, 1 + δ] (vertices or random), COM nominal.
+fn sample_true(model: &Model, r: &mut impl Rng, vertex: bool) -> Vec<Inertial> {
+    model
+        .bodies_nominal()
+        .zip(model.bodies_box())
+        .map(|(nom, b)| {
+            let dm = b.mass.hi() / nom.mass - 1.0;
+            let f = |r: &mut dyn rand::RngCore| if vertex { if r.gen_bool(0.5) { 1.0 - dm } else { 1.0 + dm } } else { r.gen_range(1.0 - dm..=1.0 + dm) };
+            let (fm, fi) = (f(r) * 0.999_999, f(r) * 0.999_999);
+            Inertial { mass: nom.mass * fm, com: nom.com, inertia: nom.inertia.map(|row| row.map(|x| x * fi)) }
+        })
+        .collect()
+}
+
+fn eig_range(m: &[Vec<f64>]) -> (f64, f64) {
+    let a = faer::Mat::<f64>::from_fn(m.len(), m.len(), |i, j| m[i][j]);
+    let ev = a.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+    (ev.iter().cloned().fold(f64::MAX, f64::min), ev.iter().cloned().fold(f64::MIN, f64::max))
+}
+
+fn random_q(model: &Model, r: &mut impl Rng) -> Vec<f64> {
+    model
+        .joints
+        .iter()
+        .map(|j| {
+            let (lo, hi) = j.position_limit.unwrap_or((-std::f64::consts::PI, std::f64::consts::PI));
+            if r.gen_bool(0.2) { if r.gen_bool(0.5) { lo } else { hi } } else { r.gen_range(lo..hi) }
+        })
+        .collect()
+}
+
+#[test]
+fn eigen_bound_holds_at_sampled_configurations_and_parameters() {
+    let model = builtin();
+    let (bound, status) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default()).unwrap();
+    assert_eq!(status, CacheStatus::Builtin);
+    let tally = Tally::new("eigen_bound");
+    let mut r = rng(21);
+    let (mut lo_seen, mut hi_seen) = (f64::MAX, f64::MIN);
+    for s in 0..10_000 {
+        let q = random_q(&model, &mut r);
+        let p = Model::params_from(&Float, &sample_true(&model, &mut r, s % 3 == 0));
+        let (lo, hi) = eig_range(&crba(&Float, &model, &p, &q));
+        lo_seen = lo_seen.min(lo);
+        hi_seen = hi_seen.max(hi);
+        assert!(tally.check(lo >= bound.sigma_m && hi <= bound.sigma_max), "λ ∈ [{lo}, {hi}] outside [{}, {}]", bound.sigma_m, bound.sigma_max);
+    }
+    tally.finish(10_000);
+    // Within a few percent of what sampling sees, and the paper's sampled
+    // constant 8.0386 is not a lower bound for this model.
+    assert!(bound.sigma_m >= 0.97 * lo_seen, "σ_m = {} far below the sampled {lo_seen}", bound.sigma_m);
+    // Local search (coordinate descent with shrinking steps) from the best
+    // sample, at the parameter vertex with every mass and inertia low.
+    let low: Vec<Inertial> = model.bodies_nominal().zip(model.bodies_box()).map(|(n, b)| {
+        let f = b.mass.lo() / n.mass;
+        Inertial { mass: n.mass * f, com: n.com, inertia: n.inertia.map(|row| row.map(|x| x * f)) }
+    }).collect();
+    let p_low = Model::params_from(&Float, &low);
+    let lam = |q: &[f64]| eig_range(&crba(&Float, &model, &p_low, q)).0;
+    let mut best_q = random_q(&model, &mut r);
+    let mut best = lam(&best_q);
+    for _ in 0..2000 {
+        let q = random_q(&model, &mut r);
+        let l = lam(&q);
+        if l < best {
+            best = l;
+            best_q = q;
+        }
+    }
+    let mut step = 0.5;
+    while step > 1e-4 {
+        let mut improved = false;
+        for d in 1..model.dof() {
+            for sgn in [-1.0, 1.0] {
+                let mut q = best_q.clone();
+                q[d] += sgn * step;
+                if let Some((lo, hi)) = model.joints[d].position_limit {
+                    q[d] = q[d].clamp(lo, hi);
+                }
+                let l = lam(&q);
+                if l < best {
+                    best = l;
+                    best_q = q;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    assert!(best >= bound.sigma_m, "local search went below the certified bound: {best}");
+    assert!(best < 8.0386, "expected a configuration below the published 8.0386, found {best}");
+    eprintln!("eigen bound: σ_m = {} ≤ sampled {lo_seen} (local search {best}); σ_M = {} ≥ sampled {hi_seen}", bound.sigma_m, bound.sigma_max);
+}
+
+#[test]
+fn eigen_bound_embedded_certificate_matches_a_fresh_computation() {
+    let model = builtin();
+    let fresh = certify_eigen_bounds(&model, &EigenBoundOptions::default());
+    let (cached, status) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default()).unwrap();
+    assert_eq!(status, CacheStatus::Builtin, "the embedded certificate's digest must match the built-in model (rerun certify-model --write)");
+    assert_eq!(fresh.sigma_m, cached.sigma_m);
+    assert_eq!(fresh.sigma_max, cached.sigma_max);
+}
+
+#[test]
+fn eigen_bound_without_armature_is_still_sound() {
+    // No armature: the structural bound is 0, the search must not claim more
+    // than sampling shows.
+    let model = waitr::model::builtin_with(Some(vec![0.0; 7])).unwrap();
+    let b = certify_eigen_bounds(&model, &EigenBoundOptions { max_boxes: 500, ..EigenBoundOptions::default() });
+    let mut r = rng(5);
+    let p = model.nominal_params(&Float);
+    for _ in 0..2000 {
+        let q = random_q(&model, &mut r);
+        let (lo, hi) = eig_range(&crba(&Float, &model, &p, &q));
+        assert!(lo >= b.sigma_m && hi <= b.sigma_max, "λ ∈ [{lo}, {hi}] vs [{}, {}]", b.sigma_m, b.sigma_max);
+    }
+    assert!(b.sigma_m <= 1e-3);
+}
+
+#[test]
+fn control_tracking_bounds_defaults() {
+    let t = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    assert!(t.eps >= (2.0f64 * 0.01 / 8.03).sqrt() && t.eps < 0.04991);
+    assert!((t.eps_p - t.eps / 5.0).abs() < 1e-15 && t.eps_p >= t.eps / 5.0);
+    assert!(t.eps_v >= 2.0 * t.eps);
+    assert!(TrackingBounds::new(Gains { k_r: 0.0, ..Gains::default() }, 8.0, 9.0).is_err());
+    assert!(TrackingBounds::new(Gains::default(), 9.0, 8.0).is_err());
+}
+
+/// `‖C(q, q̇)‖_F` at the given parameters, from the passivity RNEA.
+fn c_norm(model: &Model, p: &[waitr::model::BodyParams<Float>], q: &[f64], qd: &[f64]) -> f64 {
+    let n = q.len();
+    let mut s = 0.0;
+    for i in 0..n {
+        let mut e = vec![0.0; n];
+        e[i] = 1.0;
+        let col = rnea(&Float, model, p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false }).tau;
+        s += col.iter().map(|x| x * x).sum::<f64>();
+    }
+    s.sqrt()
+}
+
+#[test]
+fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
+    let model = builtin();
+    let n = model.dof();
+    let (bound, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default()).unwrap();
+    let tb = TrackingBounds::new(Gains::default(), bound.sigma_m, bound.sigma_max).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let settings = PlanSettings::for_joints(n);
+    let rollouts = 200usize;
+    let results: Vec<(usize, f64, f64, f64, f64)> = (0..rollouts)
+        .into_par_iter()
+        .map(|i| {
+            let mut r = rng(1000 + i as u64);
+            let truth = sample_true(&model, &mut r, i % 2 == 0);
+            let tp = Model::params_from(&Float, &truth);
+            // A chain of 2 plans from rest, each with a random k; the second
+            // starts from the first's desired state at t_p and runs to rest.
+            let mut start = DesiredState::at_rest(random_q(&model, &mut r).iter().map(|x| x.clamp(-2.0, 2.0)).collect());
+            let mut plans = Vec::new();
+            for _ in 0..2 {
+                let k: Vec<f64> = (0..n).map(|_| if r.gen_bool(0.3) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
+                let plan = Plan::new(start.clone(), k, &settings);
+                let (q, qd, qdd) = plan.eval(settings.t_p);
+                start = DesiredState { q, qd, qdd };
+                plans.push(plan);
+            }
+            let (mut steps, mut worst_e, mut worst_ed, mut worst_u, mut worst_a) = (0usize, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            simulate_chain(&ctrl, &tp, &plans, settings.t_p, 2e-3, |s| {
+                steps += 1;
+                let cn = c_norm(&model, &tp, &s.q, &s.qd);
+                let acc_bound = tb.acceleration_deviation(s.rho_norm, cn);
+                let u_bound = tb.robust_input_bound(s.rho_norm);
+                let tau_nom_gap = s.lambda; // |u_j − τ_nom,j| ≤ λ
+                for j in 0..n {
+                    worst_e = worst_e.max((s.q_des[j] - s.q[j]).abs() / tb.eps_p);
+                    worst_ed = worst_ed.max((s.qd_des[j] - s.qd[j]).abs() / tb.eps_v);
+                    worst_a = worst_a.max((s.qdd[j] - s.qdd_des[j]).abs() / acc_bound);
+                }
+                worst_u = worst_u.max(tau_nom_gap / u_bound);
+            })
+            .unwrap();
+            (steps, worst_e, worst_ed, worst_u, worst_a)
+        })
+        .collect();
+    let steps: usize = results.iter().map(|r| r.0).sum();
+    let max = |k: usize| results.iter().map(|r| [r.1, r.2, r.3, r.4][k]).fold(0.0, f64::max);
+    eprintln!(
+        "closed loop: {rollouts} rollouts, {steps} steps; worst |e|/ε_p = {:.4}, |ė|/ε_v = {:.4}, λ/bound = {:.4}, |q̈ − q̈_d|/bound = {:.4}",
+        max(0), max(1), max(2), max(3)
+    );
+    assert!(steps >= rollouts * 1000, "too few steps checked: {steps}");
+    assert!(max(0) <= 1.0, "position tracking error above ε_p");
+    assert!(max(1) <= 1.0, "velocity tracking error above ε_v");
+    assert!(max(2) <= 1.0, "robust input above its bound");
+    assert!(max(3) <= 1.0, "acceleration deviation above its bound");
+}
