@@ -2,9 +2,10 @@
 //!
 //! `q̇_a = q̇_d + K_r e`, `q̈_a = q̈_d + K_r ė`, `r = ė + K_r e`,
 //! `τ_nom = RNEA(q, q̇, q̇_a, q̈_a; Δ₀)`, `ρ_j ≥ max_Δ |τ_j(…; Δ) − τ_nom,j|`
-//! (interval RNEA over the parameter box), `V̂ = ½ σ_M ‖r‖² ≥ V(r)`,
+//! ([`MismatchBound`]), `V̂ = ½ σ_M ‖r‖² ≥ V(r)`,
 //! `h = V_M − V̂`, `λ = max(0, −α h/‖r‖ + ‖ρ‖)`, `u = τ_nom + λ r/‖r‖`.
 
+use super::mismatch::{MismatchBound, ROUNDING_ALLOWANCE};
 use super::tracking::TrackingBounds;
 use crate::dynamics::{rnea, RneaInput};
 use crate::interval::round::{add_up, mul_up, sqrt_up};
@@ -25,6 +26,9 @@ pub struct ControlOutput {
     pub lambda: f64,
     /// `r = ė + K_r e`.
     pub r: Vec<f64>,
+    /// Whether the float `τ_nom` was within [`ROUNDING_ALLOWANCE`] of its
+    /// rigorous enclosure (the premise of `ρ`); `false` voids the guarantee.
+    pub rounding_ok: bool,
 }
 
 /// The controller for one model: nominal and interval parameters, gains and
@@ -33,16 +37,25 @@ pub struct RobustController<'a> {
     pub model: &'a Model,
     pub bounds: TrackingBounds,
     nominal: Vec<BodyParams<Float>>,
-    interval: Vec<BodyParams<Intervals>>,
+    nominal_iv: Vec<BodyParams<Intervals>>,
+    mismatch: MismatchBound,
 }
 
 impl<'a> RobustController<'a> {
     pub fn new(model: &'a Model, bounds: TrackingBounds) -> Self {
-        RobustController { model, bounds, nominal: model.nominal_params(&Float), interval: model.interval_params(&Intervals) }
+        RobustController { model, bounds, nominal: model.nominal_params(&Float), nominal_iv: model.nominal_params(&Intervals), mismatch: MismatchBound::new(model) }
     }
 
-    /// The input at state `(q, q̇)` tracking `(q_d, q̇_d, q̈_d)`.
+    /// The input at state `(q, q̇)` tracking `(q_d, q̇_d, q̈_d)`, with the
+    /// run-time check of the rounding allowance.
     pub fn control(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64]) -> ControlOutput {
+        self.control_with(q, qd, q_des, qd_des, qdd_des, true)
+    }
+
+    /// As [`RobustController::control`]; `check_rounding = false` skips the
+    /// rounding check (`rounding_ok` is then `true`), e.g. at the inner
+    /// stages of an integrator whose steps are checked.
+    pub fn control_with(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], check_rounding: bool) -> ControlOutput {
         let n = self.model.dof();
         let kr = self.bounds.gains.k_r;
         let e: Vec<f64> = (0..n).map(|j| q_des[j] - q[j]).collect();
@@ -54,13 +67,11 @@ impl<'a> RobustController<'a> {
         let tau_nom = rnea(&Float, self.model, &self.nominal, &input).tau;
         let pt = |v: &[f64]| -> Vec<Interval> { v.iter().map(|&x| Interval::point(x)).collect() };
         let (iq, iqd, iqa, iqdd) = (pt(q), pt(qd), pt(&qd_a), pt(&qdd_a));
-        let tau_box = rnea(&Intervals, self.model, &self.interval, &RneaInput { q: &iq, qd: &iqd, qd_aux: Some(&iqa), qdd: &iqdd, gravity: true }).tau;
-        let rho: Vec<f64> = (0..n)
-            .map(|j| {
-                let t = Interval::point(tau_nom[j]);
-                (tau_box[j] - t).mag()
-            })
-            .collect();
+        let rounding_ok = !check_rounding || {
+            let exact_nom = rnea(&Intervals, self.model, &self.nominal_iv, &RneaInput { q: &iq, qd: &iqd, qd_aux: Some(&iqa), qdd: &iqdd, gravity: true }).tau;
+            (0..n).all(|j| (exact_nom[j] - Interval::point(tau_nom[j])).mag() <= ROUNDING_ALLOWANCE)
+        };
+        let rho = self.mismatch.rho(&iq, &iqd, &iqa, &iqdd);
         let rho_norm = sqrt_up(rho.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))));
         let r_norm = r.iter().map(|x| x * x).sum::<f64>().sqrt();
         let g = self.bounds.gains;
@@ -74,6 +85,6 @@ impl<'a> RobustController<'a> {
                 u[j] += lambda * r[j] / r_norm;
             }
         }
-        ControlOutput { u, tau_nom, rho, rho_norm, lambda, r }
+        ControlOutput { u, tau_nom, rho, rho_norm, lambda, r, rounding_ok }
     }
 }

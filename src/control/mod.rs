@@ -1,7 +1,9 @@
 //! Layer 6: the robust passivity-based controller and its certified bounds.
 
 mod controller;
+mod mismatch;
 mod tracking;
 
 pub use controller::{ControlOutput, RobustController};
+pub use mismatch::{MismatchBound, ROUNDING_ALLOWANCE};
 pub use tracking::{Gains, TrackingBounds};

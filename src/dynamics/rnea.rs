@@ -58,13 +58,15 @@ fn to_parent<A: Algebra>(alg: &A, origin: &Mat3, rot: Option<&A::M>, v: &A::V) -
     alg.const_m_vec(origin, &w)
 }
 
-/// Evaluate the modified RNEA.
-///
-/// # Panics
-/// If a joint vector's length differs from `model.dof()` or `params` does
-/// not have one entry per body (arm links, then the object if present).
+/// Rotations of every body's joint and the Newton–Euler force and moment of
+/// every body (forward pass).
+struct Forward<A: Algebra> {
+    rots: Vec<Option<A::M>>,
+    forces: Vec<(A::V, A::V)>,
+}
+
 #[track_caller]
-pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
+fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> Forward<A> {
     let n = model.dof();
     let bodies = n + model.has_object() as usize;
     assert!(input.q.len() == n && input.qd.len() == n && input.qdd.len() == n, "rnea: joint vectors must have {n} entries");
@@ -122,6 +124,19 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
         prev = Motion { omega, omega_aux, omega_dot, accel };
     }
 
+    Forward { rots, forces }
+}
+
+/// Evaluate the modified RNEA.
+///
+/// # Panics
+/// If a joint vector's length differs from `model.dof()` or `params` does
+/// not have one entry per body (arm links, then the object if present).
+#[track_caller]
+pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
+    let n = model.dof();
+    let bodies = n + model.has_object() as usize;
+    let Forward { rots, forces } = forward_pass(alg, model, params, input);
     // Backward pass.
     let mut tau = vec![alg.s_const(0.0); n];
     let mut f_child: Option<A::V> = None;
@@ -163,4 +178,18 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
         n_child = Some(m);
     }
     RneaOutput { tau, contact }
+}
+
+/// Only the contact wrench `(force, moment)` on the object (forward pass and
+/// the object's own Newton–Euler equation; no backward pass over the arm).
+///
+/// # Panics
+/// If the model has no object, or as [`rnea`].
+#[track_caller]
+pub fn object_wrench<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> (A::V, A::V) {
+    assert!(model.has_object(), "object_wrench: the model has no object");
+    let Forward { forces, .. } = forward_pass(alg, model, params, input);
+    let (f, nn) = forces.last().expect("object body");
+    let c = &params.last().expect("object parameters").com;
+    (f.clone(), alg.v_add(&alg.cross(c, f), nn))
 }

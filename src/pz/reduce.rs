@@ -13,7 +13,7 @@ use super::Pz;
 use crate::interval::round::{add_up, dot_error_up, mul_up};
 
 /// Parameters of [`Pz::reduce`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReduceOptions {
     /// Fold every monomial whose coefficient norm is below this (0 disables).
     pub threshold: f64,

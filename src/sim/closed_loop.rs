@@ -50,24 +50,28 @@ pub fn simulate_chain(
     let n = model.dof();
     let t_end = t_p * (plans.len() - 1) as f64 + plans.last().expect("at least one plan").t_f;
     let (mut q, mut qd, _) = chain_desired(plans, t_p, 0.0);
-    let deriv = |t: f64, q: &[f64], qd: &[f64]| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
+    // The rounding premise of the controller is checked at every step's state.
+    let deriv = |t: f64, q: &[f64], qd: &[f64], check: bool| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
         let (qs, qds, qdds) = chain_desired(plans, t_p, t);
-        let c = ctrl.control(q, qd, &qs, &qds, &qdds);
+        let c = ctrl.control_with(q, qd, &qs, &qds, &qdds, check);
+        if !c.rounding_ok {
+            return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
+        }
         Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
     };
     let steps = (t_end / dt).round() as usize;
     for s in 0..steps {
         let t = s as f64 * dt;
-        let (a1, c1) = deriv(t, &q, &qd)?;
+        let (a1, c1) = deriv(t, &q, &qd, true)?;
         let (qs, qds, qdds) = chain_desired(plans, t_p, t);
         observe(&StepRecord { t, q: q.clone(), qd: qd.clone(), qdd: a1.clone(), q_des: qs, qd_des: qds, qdd_des: qdds, u: c1.u.clone(), rho_norm: c1.rho_norm, lambda: c1.lambda });
         let add = |x: &[f64], y: &[f64], h: f64| -> Vec<f64> { (0..n).map(|i| x[i] + h * y[i]).collect() };
         let (q2, v2) = (add(&q, &qd, dt / 2.0), add(&qd, &a1, dt / 2.0));
-        let (a2, _) = deriv(t + dt / 2.0, &q2, &v2)?;
+        let (a2, _) = deriv(t + dt / 2.0, &q2, &v2, false)?;
         let (q3, v3) = (add(&q, &v2, dt / 2.0), add(&qd, &a2, dt / 2.0));
-        let (a3, _) = deriv(t + dt / 2.0, &q3, &v3)?;
+        let (a3, _) = deriv(t + dt / 2.0, &q3, &v3, false)?;
         let (q4, v4) = (add(&q, &v3, dt), add(&qd, &a3, dt));
-        let (a4, _) = deriv(t + dt, &q4, &v4)?;
+        let (a4, _) = deriv(t + dt, &q4, &v4, false)?;
         for i in 0..n {
             q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
             qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);

@@ -3,12 +3,24 @@
 
 use super::{Algebra, Mat3, Vec3};
 use crate::interval::{IMat3, IVec3, Interval};
-use crate::pz::{IntervalAs, Pz, TaylorOptions};
+use crate::pz::{IntervalAs, Pz, ReduceOptions, TaylorOptions};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Pzs {
     pub sin: TaylorOptions,
     pub cos: TaylorOptions,
+    /// Applied to the result of every product (keeps set sizes bounded;
+    /// `k`-only monomials are folded last).
+    pub reduce: Option<ReduceOptions>,
+}
+
+impl Pzs {
+    fn r<const N: usize>(&self, p: Pz<N>) -> Pz<N> {
+        match &self.reduce {
+            Some(o) => p.reduce(o),
+            None => p,
+        }
+    }
 }
 
 fn flat(c: &Mat3) -> [f64; 9] {
@@ -36,7 +48,7 @@ impl Algebra for Pzs {
         a.add(b)
     }
     fn s_mul(&self, a: &Pz<1>, b: &Pz<1>) -> Pz<1> {
-        a.mul(b)
+        self.r(a.mul(b))
     }
     fn s_scale(&self, a: &Pz<1>, k: f64) -> Pz<1> {
         a.scale(k)
@@ -51,34 +63,34 @@ impl Algebra for Pzs {
         a.sub(b)
     }
     fn cross(&self, a: &Pz<3>, b: &Pz<3>) -> Pz<3> {
-        a.cross(b)
+        self.r(a.cross(b))
     }
     fn dot(&self, a: &Pz<3>, b: &Pz<3>) -> Pz<1> {
-        a.dot(b)
+        self.r(a.dot(b))
     }
     fn v_scale(&self, s: &Pz<1>, v: &Pz<3>) -> Pz<3> {
-        s.mul_coeffs(v)
+        self.r(s.mul_coeffs(v))
     }
     fn s_times_const_v(&self, s: &Pz<1>, v: Vec3) -> Pz<3> {
         s.outer_intervals(&v.map(Interval::point))
     }
     fn v_dot_const(&self, v: &Pz<3>, a: Vec3) -> Pz<1> {
-        v.dot(&Pz::constant(a))
+        self.r(v.dot(&Pz::constant(a)))
     }
     fn m_vec(&self, m: &Pz<9>, v: &Pz<3>) -> Pz<3> {
-        m.mul_vec(v)
+        self.r(m.mul_vec(v))
     }
     fn mt_vec(&self, m: &Pz<9>, v: &Pz<3>) -> Pz<3> {
-        m.transpose().mul_vec(v)
+        self.r(m.transpose().mul_vec(v))
     }
     fn const_m_vec(&self, c: &Mat3, v: &Pz<3>) -> Pz<3> {
-        Pz::constant(flat(c)).mul_vec(v)
+        self.r(Pz::constant(flat(c)).mul_vec(v))
     }
     fn const_mt_vec(&self, c: &Mat3, v: &Pz<3>) -> Pz<3> {
-        Pz::constant(flat_t(c)).mul_vec(v)
+        self.r(Pz::constant(flat_t(c)).mul_vec(v))
     }
     fn rotation(&self, axis: Vec3, q: &Pz<1>, _joint: usize) -> Pz<9> {
-        q.rotation(axis, &self.sin, &self.cos)
+        self.r(q.rotation(axis, &self.sin, &self.cos))
     }
     fn s_param(&self, x: Interval) -> Pz<1> {
         boxed([x])
