@@ -12,6 +12,8 @@ pub mod model;
 pub mod dynamics;
 pub mod trajectory;
 pub mod control;
+pub mod reach;
+pub mod constraints;
 pub mod sim;
 pub mod cli;
 

@@ -313,3 +313,24 @@ fn interval_linalg_products_contain_exact_products() {
     });
     tally.finish(MIN);
 }
+
+#[test]
+fn interval_sin_cos_are_inclusion_isotone() {
+    // The enclosure of an interval contains the enclosure of each of its points.
+    let tally = Tally::new("interval_sin_cos_isotone");
+    run_cases((MIN / 16) as u32 + 8, |r| {
+        let a = r.gen_range(-1000.0..1000.0);
+        let w = [0.0, 1e-12, 1e-6, 0.3, 2.0][r.gen_range(0..5)];
+        let x = Interval::new(a, a + w).unwrap();
+        let (s, c) = (x.sin(), x.cos());
+        for _ in 0..16 {
+            let m = member(r, x);
+            let (ps, pc) = sin_cos_point(m);
+            if !tally.check(s.contains_interval(ps) && c.contains_interval(pc)) {
+                return Err(format!("point {m} of {x}: {ps} ⊄ {s} or {pc} ⊄ {c}"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}

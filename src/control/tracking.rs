@@ -55,7 +55,11 @@ impl TrackingBounds {
         }
         // ε = sqrt(2 V_M / σ_m), each step rounded up; dividing by a lower
         // bound of σ_m only increases it.
-        let eps = sqrt_up(div_up(mul_up(2.0, gains.v_m), sigma_m));
+        // V_M is inflated by 1e-9 relative: the control law itself is
+        // evaluated in floating point (λ, r/‖r‖, q̇_a), and the plan the
+        // controller tracks is the float evaluation of the polynomial the
+        // enclosures contain; both are O(u) effects that this margin covers.
+        let eps = sqrt_up(div_up(mul_up(2.0, mul_up(gains.v_m, 1.0 + 1e-9)), sigma_m));
         let eps_p = div_up(eps, gains.k_r);
         let eps_v = mul_up(2.0, eps);
         let spread = (sigma_max - sigma_m).next_up();

@@ -163,5 +163,12 @@ fn periodic_range(x: Interval, shift: Interval, point: fn(f64) -> Interval) -> I
     if may_contain(-pio2() - shift) {
         out = out.hull(-Interval::ONE);
     }
-    clamp_unit(out)
+    // Widen by a bound on any point enclosure's width, so that the enclosure
+    // of an interval contains the enclosure of each of its points (inclusion
+    // isotonicity of the computed function, not only of the real one): a
+    // point enclosure is wider than the true value by at most the reduced
+    // argument's width (a few ulps of |x|) plus the Taylor and evaluation
+    // rounding (below 1e-15).
+    let slack = 8.0 * (x.mag().next_up() - x.mag()) + 1e-15;
+    clamp_unit(out + Interval::new(-slack, slack).unwrap())
 }

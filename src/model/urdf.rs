@@ -101,7 +101,7 @@ fn uncertainty_box(i: &Inertial, u: BodyUncertainty) -> InertialBox {
     };
     InertialBox {
         mass: rel(i.mass, u.mass),
-        com: IVec3(i.com.map(|c| Interval::centered(c, u.com))),
+        com: IVec3(i.com.map(|c| if u.com == 0.0 { Interval::point(c) } else { Interval::centered(c, u.com) })),
         inertia: IMat3(i.inertia.map(|row| row.map(|x| rel(x, u.inertia)))),
     }
 }

@@ -26,6 +26,8 @@ pub enum IndetKind {
     Param = 5,
     /// Any other fresh generator (e.g. from an interval).
     Fresh = 6,
+    /// Deviation of the executed acceleration of joint `j` from the plan.
+    TrackingAcc = 7,
 }
 
 const INDEX_BITS: u32 = 28;
@@ -52,6 +54,9 @@ impl IndetId {
     pub fn tracking_vel(joint: usize) -> Self {
         Self::new(IndetKind::TrackingVel, joint as u32)
     }
+    pub fn tracking_acc(joint: usize) -> Self {
+        Self::new(IndetKind::TrackingAcc, joint as u32)
+    }
     pub fn time(interval: usize) -> Self {
         Self::new(IndetKind::Time, interval as u32)
     }
@@ -64,7 +69,8 @@ impl IndetId {
             3 => IndetKind::Time,
             4 => IndetKind::Taylor,
             5 => IndetKind::Param,
-            _ => IndetKind::Fresh,
+            6 => IndetKind::Fresh,
+            _ => IndetKind::TrackingAcc,
         }
     }
 
@@ -93,7 +99,7 @@ impl fmt::Debug for IndetId {
 /// registries must not be mixed in one computation.
 #[derive(Clone, Debug, Default)]
 pub struct IndetRegistry {
-    next: [u32; 7],
+    next: [u32; 8],
     labels: Vec<(IndetId, String)>,
 }
 

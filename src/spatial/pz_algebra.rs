@@ -3,7 +3,7 @@
 
 use super::{Algebra, Mat3, Vec3};
 use crate::interval::{IMat3, IVec3, Interval};
-use crate::pz::{IntervalAs, Pz, ReduceOptions, TaylorOptions};
+use crate::pz::{IndetId, IndetKind, IntervalAs, Pz, ReduceOptions, RemainderAs, TaylorOptions};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Pzs {
@@ -89,8 +89,14 @@ impl Algebra for Pzs {
     fn const_mt_vec(&self, c: &Mat3, v: &Pz<3>) -> Pz<3> {
         self.r(Pz::constant(flat_t(c)).mul_vec(v))
     }
-    fn rotation(&self, axis: Vec3, q: &Pz<1>, _joint: usize) -> Pz<9> {
-        self.r(q.rotation(axis, &self.sin, &self.cos))
+    fn rotation(&self, axis: Vec3, q: &Pz<1>, joint: usize) -> Pz<9> {
+        // Remainders kept as indeterminates get one per joint and function
+        // (Taylor #2j for sin, #2j+1 for cos), never shared between joints.
+        let own = |o: &TaylorOptions, which: u32| match o.remainder {
+            RemainderAs::Indeterminate(_) => TaylorOptions { remainder: RemainderAs::Indeterminate(IndetId::new(IndetKind::Taylor, 2 * joint as u32 + which)), ..*o },
+            RemainderAs::Independent => *o,
+        };
+        self.r(q.rotation(axis, &own(&self.sin, 0), &own(&self.cos, 1)))
     }
     fn s_param(&self, x: Interval) -> Pz<1> {
         boxed([x])

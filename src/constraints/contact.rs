@@ -1,0 +1,183 @@
+//! The contact constraints of MATH §5 (WAITR Lemma 4 / Lemma 8) per time
+//! interval, as functions of `k` that bound `h_sep`, `h_slip`, `h_tip` from
+//! above for every wrench in the interval's enclosure.
+//!
+//! Each wrench component `w` of the enclosure is split into its `k`-only
+//! polynomial `P(k)` (centre included) and a radius `R` that bounds every
+//! other monomial and the remainder (`|x^α| ≤ 1`), so `w ∈ [P(k) − R, P(k) + R]`
+//! for the plan `k`. With `μ = inf μ_s`, `ρ = inf` patch radius, margin `m > 0`:
+//!
+//! `h_sep = −(P_z − R_z) + m`,
+//! `h_slip = (|P_x| + R_x)² + (|P_y| + R_y)² − μ² max(0, P_z − R_z)²`,
+//! `h_tip = (|P_nx| + R_nx)² + (|P_ny| + R_ny)² − ρ² max(0, P_z − R_z)²`
+//! (`n̂ × n = (−n_y, n_x, 0)` for `n̂ = z`). The optimiser evaluates these in
+//! floating point (cheap: a few small polynomials); [`ContactConstraint::sound_upper`]
+//! re-evaluates them in interval arithmetic for the accepted `k`.
+//! Proof: `proofs/contact_constraints.md`.
+
+use crate::interval::round::add_up;
+use crate::interval::Interval;
+use crate::pz::Pz;
+use crate::reach::IntervalReach;
+
+/// A polynomial in `k`: `c + Σ g Π k_j^e`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KPoly {
+    pub constant: f64,
+    pub terms: Vec<(Vec<(usize, u8)>, f64)>,
+}
+
+impl KPoly {
+    pub fn eval(&self, k: &[f64]) -> f64 {
+        self.terms.iter().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| k[j].powi(e as i32)).product::<f64>())
+    }
+
+    /// Value and gradient.
+    pub fn eval_grad(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let mut v = self.constant;
+        for (m, g) in &self.terms {
+            v += g * m.iter().map(|&(j, e)| k[j].powi(e as i32)).product::<f64>();
+            for (d, &(jd, ed)) in m.iter().enumerate() {
+                let mut f = g * ed as f64 * k[jd].powi(ed as i32 - 1);
+                for (o, &(jo, eo)) in m.iter().enumerate() {
+                    if o != d {
+                        f *= k[jo].powi(eo as i32);
+                    }
+                }
+                grad[jd] += f;
+            }
+        }
+        v
+    }
+
+    /// Rigorous enclosure of the value at `k` (interval arithmetic).
+    pub fn eval_interval(&self, k: &[f64]) -> Interval {
+        self.terms.iter().fold(Interval::point(self.constant), |acc, (m, g)| {
+            acc + m.iter().fold(Interval::point(*g), |p, &(j, e)| p * Interval::point(k[j]).powi(e as u32))
+        })
+    }
+}
+
+/// One wrench component as `P(k) ± R`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    pub poly: KPoly,
+    pub radius: f64,
+}
+
+impl Component {
+    /// Split component `c` of a PZ.
+    pub fn from_pz<const N: usize>(p: &Pz<N>, c: usize, n_joints: usize) -> Component {
+        let mut terms = Vec::new();
+        let mut radius = p.remainder()[c];
+        for i in 0..p.len() {
+            let g = p.coeff(i)[c];
+            if g == 0.0 {
+                continue;
+            }
+            let mono = p.monomial(i);
+            if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
+                terms.push((mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect(), g));
+            } else {
+                radius = add_up(radius, g.abs());
+            }
+        }
+        Component { poly: KPoly { constant: p.center()[c], terms }, radius }
+    }
+}
+
+/// Which contact condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactKind {
+    Separation,
+    Slip,
+    Tip,
+}
+
+/// The three contact constraints of one time interval.
+#[derive(Clone, Debug)]
+pub struct ContactConstraint {
+    pub interval: usize,
+    pub t: Interval,
+    /// Force x, y, z and moment x, y.
+    pub fx: Component,
+    pub fy: Component,
+    pub fz: Component,
+    pub nx: Component,
+    pub ny: Component,
+    pub mu: f64,
+    pub patch_radius: f64,
+    pub margin: f64,
+}
+
+/// Values (or gradients) of the three constraints.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct ContactValues {
+    pub sep: f64,
+    pub slip: f64,
+    pub tip: f64,
+}
+
+impl ContactConstraint {
+    pub fn new(r: &IntervalReach, n_joints: usize, mu: f64, patch_radius: f64, margin: f64) -> Self {
+        ContactConstraint {
+            interval: r.index,
+            t: r.t,
+            fx: Component::from_pz(&r.force, 0, n_joints),
+            fy: Component::from_pz(&r.force, 1, n_joints),
+            fz: Component::from_pz(&r.force, 2, n_joints),
+            nx: Component::from_pz(&r.moment, 0, n_joints),
+            ny: Component::from_pz(&r.moment, 1, n_joints),
+            mu,
+            patch_radius,
+            margin,
+        }
+    }
+
+    /// Values and gradients (floating point, for the optimiser).
+    pub fn eval(&self, k: &[f64], grad: Option<&mut [Vec<f64>; 3]>) -> ContactValues {
+        let n = k.len();
+        let mut g = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let comps = [&self.fx, &self.fy, &self.fz, &self.nx, &self.ny];
+        let mut v = [0.0; 5];
+        for c in 0..5 {
+            v[c] = comps[c].poly.eval_grad(k, &mut g[c]);
+        }
+        let sq_up = |c: usize| -> (f64, f64) {
+            // (|P| + R)² and its derivative factor 2(|P| + R) sign(P).
+            let a = v[c].abs() + comps[c].radius;
+            (a * a, 2.0 * a * v[c].signum())
+        };
+        let lower_z = v[2] - self.fz.radius;
+        let (z2, dz2) = if lower_z > 0.0 { (lower_z * lower_z, 2.0 * lower_z) } else { (0.0, 0.0) };
+        let (x2, dx2) = sq_up(0);
+        let (y2, dy2) = sq_up(1);
+        let (nx2, dnx2) = sq_up(3);
+        let (ny2, dny2) = sq_up(4);
+        let (mu2, r2) = (self.mu * self.mu, self.patch_radius * self.patch_radius);
+        if let Some(out) = grad {
+            for j in 0..n {
+                out[0][j] = -g[2][j];
+                out[1][j] = dx2 * g[0][j] + dy2 * g[1][j] - mu2 * dz2 * g[2][j];
+                out[2][j] = dnx2 * g[3][j] + dny2 * g[4][j] - r2 * dz2 * g[2][j];
+            }
+        }
+        ContactValues { sep: -lower_z + self.margin, slip: x2 + y2 - mu2 * z2, tip: nx2 + ny2 - r2 * z2 }
+    }
+
+    /// Rigorous upper bounds of the three constraints at `k`.
+    pub fn sound_upper(&self, k: &[f64]) -> ContactValues {
+        let comp = |c: &Component| c.poly.eval_interval(k) + Interval::new(-c.radius, c.radius).unwrap();
+        let (fx, fy, fz, nx, ny) = (comp(&self.fx), comp(&self.fy), comp(&self.fz), comp(&self.nx), comp(&self.ny));
+        // inf f_z² over f_z ≥ lo is max(0, lo)².
+        let z2_lo = Interval::point(fz.lo().max(0.0)).sqr();
+        let mu2 = Interval::point(self.mu).sqr();
+        let r2 = Interval::point(self.patch_radius).sqr();
+        let sep = (Interval::point(self.margin) - fz).hi();
+        let slip = (fx.sqr() + fy.sqr() - mu2 * z2_lo).hi();
+        let tip = (nx.sqr() + ny.sqr() - r2 * z2_lo).hi();
+        ContactValues { sep, slip, tip }
+    }
+}

@@ -1,0 +1,7 @@
+//! Layer 7: constraints on the trajectory parameter `k`, built from the
+//! reachable sets; each evaluates cheaply (value and gradient) for the
+//! optimiser and soundly (interval arithmetic) for the certificate.
+
+pub mod contact;
+
+pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly};

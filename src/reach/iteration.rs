@@ -1,0 +1,168 @@
+//! One planning iteration's reachable sets (WAITR Alg. 1 with the executed-
+//! motion correction of MATH §5a), for every time interval in parallel:
+//!
+//! - joint states with tracking error (Lemma 7): `q = q_d ⊕ ε_p x_ep`,
+//!   `q̇ = q̇_d ⊕ ε_v x_ev`, and the executed acceleration
+//!   `q̈ = q̈_d ⊕ a_i x_ea` with `a_i` the acceleration-deviation bound over
+//!   the interval (from `ρ̄_i`, the mismatch bound over the interval's state
+//!   box, and `c̄_i ≥ ‖C‖` there);
+//! - the contact wrench: the ordinary PZ-RNEA of those states with interval
+//!   inertial parameters (the object feels the executed motion);
+//! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
+//!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters; the applied input lies
+//!   within `input_radius` of it on every joint.
+//!
+//! Proof: `proofs/reach_wrench.md`.
+
+use crate::control::{MismatchBound, TrackingBounds};
+use crate::dynamics::{object_wrench, rnea, RneaInput};
+use crate::error::{Error, Result};
+use crate::interval::round::{add_up, mul_up, sqrt_up};
+use crate::interval::Interval;
+use crate::model::Model;
+use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
+use crate::spatial::{Intervals, Pzs};
+use crate::trajectory::{enclose_interval, DesiredState, PlanSettings};
+use rayon::prelude::*;
+
+/// Settings of the reachable-set computation.
+#[derive(Clone, Debug)]
+pub struct ReachSettings {
+    pub plan: PlanSettings,
+    /// Degree of the Taylor enclosures of sin and cos.
+    pub taylor_degree: u32,
+    /// Reduction applied after every product.
+    pub reduce: ReduceOptions,
+    /// Include the tracking error (off: the desired motion only).
+    pub tracking: bool,
+    /// Also compute the nominal input enclosure (for torque limits).
+    pub input: bool,
+}
+
+impl ReachSettings {
+    pub fn for_model(model: &Model) -> Self {
+        ReachSettings {
+            plan: PlanSettings::for_joints(model.dof()),
+            taylor_degree: 2,
+            reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
+            tracking: true,
+            input: true,
+        }
+    }
+}
+
+/// Reachable sets over one time interval.
+#[derive(Clone, Debug)]
+pub struct IntervalReach {
+    pub index: usize,
+    pub t: Interval,
+    /// Force and moment the tray exerts on the object (contact frame).
+    pub force: Pz<3>,
+    pub moment: Pz<3>,
+    /// Nominal input per joint (`None` if not requested).
+    pub input: Option<Vec<Pz<1>>>,
+    /// `|u_j − τ_nom,j| ≤ input_radius` for the applied input.
+    pub input_radius: f64,
+    /// `ρ̄ ≥ ‖ρ‖` and `c̄ ≥ ‖C‖_F` over the interval's states.
+    pub rho_norm: f64,
+    pub c_norm: f64,
+    /// Bound on `|q̈_j − q̈_d,j|` used.
+    pub accel_dev: f64,
+    /// Joint-state enclosures (with tracking error).
+    pub q: Vec<Pz<1>>,
+    pub qd: Vec<Pz<1>>,
+}
+
+/// All intervals of one planning iteration.
+#[derive(Clone, Debug)]
+pub struct ReachSet {
+    pub start: DesiredState,
+    pub settings: ReachSettings,
+    pub bounds: TrackingBounds,
+    pub intervals: Vec<IntervalReach>,
+}
+
+/// `a·b·x_id` as a PZ: coefficient `fl(a b)`, its rounding in the remainder.
+fn product_term(a: f64, b: f64, id: IndetId) -> Pz<1> {
+    let g = a * b;
+    let err = crate::interval::round::dot_error_up(mul_up(a.abs(), b.abs()), 1, 1);
+    Pz::from_terms([0.0], &[(vec![(id, 1)], [g])], [err]).expect("finite gains")
+}
+
+fn hull(p: &Pz<1>) -> Interval {
+    p.to_interval()
+}
+
+fn norm_up(v: &[f64]) -> f64 {
+    sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
+}
+
+/// `c̄ ≥ ‖C(q, q̇)‖_F` for all states in the boxes and parameters in the box:
+/// column `i` of `C` is the RNEA with `q̇_a = e_i`, `q̈_a = 0`, no gravity, on
+/// the model without damping (armature multiplies `q̈_a = 0`).
+fn coriolis_norm(model: &Model, q: &[Interval], qd: &[Interval]) -> f64 {
+    let mut m = model.clone();
+    m.joints.iter_mut().for_each(|j| j.damping = 0.0);
+    let p = m.interval_params(&Intervals);
+    let n = m.dof();
+    let zero = vec![Interval::ZERO; n];
+    let mut sum = 0.0;
+    for i in 0..n {
+        let mut e = zero.clone();
+        e[i] = Interval::ONE;
+        let col = rnea(&Intervals, &m, &p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &zero, gravity: false }).tau;
+        sum = col.iter().fold(sum, |acc, c| add_up(acc, mul_up(c.mag(), c.mag())));
+    }
+    sqrt_up(sum)
+}
+
+/// Compute one interval's sets.
+fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, i: usize) -> IntervalReach {
+    let n = model.dof();
+    let enc = enclose_interval(start, &s.plan, i);
+    let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
+    let q: Vec<Pz<1>> = (0..n).map(|j| enc.q[j].add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect();
+    let qd: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&Pz::scalar_linear(0.0, ev, IndetId::tracking_vel(j)))).collect();
+    // Boxes of the interval's states for the mismatch and Coriolis bounds.
+    let qb: Vec<Interval> = q.iter().map(hull).collect();
+    let qdb: Vec<Interval> = qd.iter().map(hull).collect();
+    let widen = |iv: Interval, r: f64| iv + Interval::new(-r, r).unwrap();
+    let qdab: Vec<Interval> = enc.qd.iter().map(|p| widen(hull(p), mul_up(kr, ep))).collect();
+    let qddab: Vec<Interval> = enc.qdd.iter().map(|p| widen(hull(p), mul_up(kr, ev))).collect();
+    let rho_norm = norm_up(&mismatch.rho(&qb, &qdb, &qdab, &qddab));
+    let c_norm = coriolis_norm(model, &qb, &qdb);
+    let accel_dev = if s.tracking { b.acceleration_deviation(rho_norm, c_norm) } else { 0.0 };
+    let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
+
+    let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
+    let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce) };
+    let params = model.interval_params(&alg);
+    let (force, moment) = object_wrench(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+    let input = s.input.then(|| {
+        // e = q_d − q = −ε_p x_ep and ė = −ε_v x_ev: the same indeterminates,
+        // with the sign that keeps them correlated with q and q̇.
+        let qd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&product_term(-kr, ep, IndetId::tracking_pos(j)))).collect();
+        let qdd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&product_term(-kr, ev, IndetId::tracking_vel(j)))).collect();
+        let nominal = model.nominal_params(&alg);
+        rnea(&alg, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
+    });
+    let input_radius = if s.tracking { b.robust_input_bound(rho_norm) } else { 0.0 };
+    IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, q, qd }
+}
+
+/// The reachable sets of one planning iteration from the desired state `start`.
+///
+/// # Errors
+/// `Input` if the model has no object or the state has the wrong length.
+pub fn reach_iteration(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds) -> Result<ReachSet> {
+    if !model.has_object() {
+        return Err(Error::input(format!("{}: the model has no object (reachable contact wrenches need one)", model.source)));
+    }
+    let n = model.dof();
+    if start.q.len() != n || start.qd.len() != n || start.qdd.len() != n || settings.plan.eta.len() != n {
+        return Err(Error::input(format!("desired state must have {n} values per vector")));
+    }
+    let mismatch = MismatchBound::new(model);
+    let intervals: Vec<IntervalReach> = (0..settings.plan.n_t).into_par_iter().map(|i| interval_reach(model, start, settings, bounds, &mismatch, i)).collect();
+    Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
+}
