@@ -68,9 +68,19 @@ pub struct Component {
 
 impl Component {
     /// Split component `c` of a PZ.
+    ///
+    /// Tracking errors are bounded in the 2-norm, not only per joint: with
+    /// `‖r‖ ≤ ε`, `‖e‖₂ ≤ ε/K_r`, `‖ė‖₂ ≤ 2ε` and the acceleration deviation
+    /// vector has 2-norm at most its bound, so each group of tracking
+    /// indeterminates (`x_ep`, `x_ev`, `x_ea` over the joints) ranges over the
+    /// unit ball, a subset of the box. Monomials linear in one tracking
+    /// indeterminate and free of all others therefore contribute
+    /// `‖g_group‖₂` instead of `Σ|g|`; everything else contributes `|g|`.
     pub fn from_pz<const N: usize>(p: &Pz<N>, c: usize, n_joints: usize) -> Component {
+        use crate::pz::IndetKind;
         let mut terms = Vec::new();
         let mut radius = p.remainder()[c];
+        let mut ball_sq = [0.0f64; 3];
         for i in 0..p.len() {
             let g = p.coeff(i)[c];
             if g == 0.0 {
@@ -79,9 +89,24 @@ impl Component {
             let mono = p.monomial(i);
             if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
                 terms.push((mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect(), g));
-            } else {
-                radius = add_up(radius, g.abs());
+                continue;
             }
+            let group = match mono.as_slice() {
+                [(v, 1)] => match v.kind() {
+                    IndetKind::TrackingPos => Some(0),
+                    IndetKind::TrackingVel => Some(1),
+                    IndetKind::TrackingAcc => Some(2),
+                    _ => None,
+                },
+                _ => None,
+            };
+            match group {
+                Some(gi) => ball_sq[gi] = add_up(ball_sq[gi], crate::interval::round::mul_up(g.abs(), g.abs())),
+                None => radius = add_up(radius, g.abs()),
+            }
+        }
+        for b in ball_sq {
+            radius = add_up(radius, crate::interval::round::sqrt_up(b));
         }
         Component { poly: KPoly { constant: p.center()[c], terms }, radius }
     }

@@ -2,14 +2,16 @@
 //!
 //! Which monomials go first matters for planning: those that involve any
 //! indeterminate other than the trajectory parameters `k` are folded before
-//! any `k`-only monomial, so the polynomials the optimiser slices survive.
+//! any `k`-only monomial, so the polynomials the optimiser slices survive;
+//! among the others, monomials linear in a single tracking-error
+//! indeterminate are kept longest (norm-aware bounds use them).
 //! A folded monomial whose exponents are all even ranges over `[0, g]`, so it
 //! moves the centre by `g/2` and adds `|g|/2` to the remainder (once: halving
 //! twice is a known bug of other implementations). Proof: `proofs/pz_reduce.md`.
 
 use super::coeff::{abs, norm};
 use super::exponent::{all_even, lane};
-use super::Pz;
+use super::{IndetKind, Pz};
 use crate::interval::round::{add_up, dot_error_up, mul_up};
 
 /// Parameters of [`Pz::reduce`].
@@ -34,19 +36,27 @@ impl<const N: usize> Pz<N> {
     pub fn reduce(&self, opts: &ReduceOptions) -> Pz<N> {
         let n = self.len();
         let mut fold = vec![false; n];
-        let mut candidates: Vec<(bool, f64, usize)> = Vec::with_capacity(n);
+        // Tiers: 2 = k-only (what the optimiser slices), 1 = linear in one
+        // tracking-error indeterminate (what norm-aware bounds exploit),
+        // 0 = everything else; lower tiers are folded first.
+        let mut candidates: Vec<(u8, f64, usize)> = Vec::with_capacity(n);
         for i in 0..n {
             let nrm = norm(&self.coeffs[i]);
             let too_high = (0..self.vars.len()).any(|l| lane(self.row(i), l) > opts.max_degree);
             if too_high || nrm < opts.threshold {
                 fold[i] = true;
             } else {
-                let k_only = (0..self.vars.len()).all(|l| lane(self.row(i), l) == 0 || self.vars[l].is_k());
-                candidates.push((k_only, nrm, i));
+                let row = self.row(i);
+                let k_only = (0..self.vars.len()).all(|l| lane(row, l) == 0 || self.vars[l].is_k());
+                let used: Vec<usize> = (0..self.vars.len()).filter(|&l| lane(row, l) != 0).collect();
+                let tracking_linear = used.len() == 1
+                    && lane(row, used[0]) == 1
+                    && matches!(self.vars[used[0]].kind(), IndetKind::TrackingPos | IndetKind::TrackingVel | IndetKind::TrackingAcc);
+                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, nrm, i));
             }
         }
         if candidates.len() > opts.max_monomials {
-            // Non-k monomials first (false < true), then smallest norm first.
+            // Lowest tier first, then smallest norm first.
             candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
             for &(_, _, i) in &candidates[..candidates.len() - opts.max_monomials] {
                 fold[i] = true;

@@ -44,7 +44,7 @@ impl ReachSettings {
         ReachSettings {
             plan: PlanSettings::for_joints(model.dof()),
             taylor_degree: 2,
-            reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
+            reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
             tracking: true,
             input: true,
         }

@@ -1,0 +1,327 @@
+//! Soundness of the reachable contact-wrench sets and the contact
+//! constraints: sampled plans, times, true parameters and tracking errors
+//! (inside their bounds), and closed-loop rollouts of the controller on the
+//! true system; the numeric wrench must lie in the enclosure sliced at `k`
+//! and every constraint value below its bound.
+
+mod common;
+
+use common::{rng, Tally};
+use rand::Rng;
+use waitr::constraints::ContactConstraint;
+use waitr::control::{Gains, RobustController, TrackingBounds};
+use waitr::dynamics::{eigen_bounds_cached, forward_dynamics, object_wrench, EigenBoundOptions, RneaInput};
+use waitr::interval::Interval;
+use waitr::model::{builtin, BodyParams, Inertial, Model};
+use waitr::reach::{reach_iteration, ReachSet, ReachSettings};
+use waitr::spatial::Float;
+use waitr::trajectory::{DesiredState, Plan};
+
+fn bounds(model: &Model) -> TrackingBounds {
+    let (b, _) = eigen_bounds_cached(model, None, &EigenBoundOptions::default()).unwrap();
+    TrackingBounds::new(Gains::default(), b.sigma_m, b.sigma_max).unwrap()
+}
+
+fn sample_true(model: &Model, r: &mut impl Rng, vertex: bool) -> Vec<Inertial> {
+    model
+        .bodies_nominal()
+        .zip(model.bodies_box())
+        .map(|(nom, b)| {
+            let d = b.mass.hi() / nom.mass - 1.0;
+            let f = |r: &mut dyn rand::RngCore| if vertex { if r.gen_bool(0.5) { 1.0 - d } else { 1.0 + d } } else { r.gen_range(1.0 - d..=1.0 + d) } * 0.999_999;
+            let (fm, fi) = (f(r), f(r));
+            Inertial { mass: nom.mass * fm, com: nom.com, inertia: nom.inertia.map(|row| row.map(|x| x * fi)) }
+        })
+        .collect()
+}
+
+/// A point of the ball of radius `b` in R^n: on its surface (`surface`) or inside.
+fn ball(r: &mut impl Rng, n: usize, b: f64, surface: bool) -> Vec<f64> {
+    let v: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+    let scale = if surface { 1.0 } else { r.gen_range(0.0..=1.0f64).powf(1.0 / n as f64) };
+    v.iter().map(|x| x / norm * b * scale * 0.999_999).collect()
+}
+
+fn start_state(r: &mut impl Rng) -> DesiredState {
+    DesiredState {
+        q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.2..0.2), r.gen_range(-1.0..1.0), r.gen_range(-2.2..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
+        qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
+        qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
+    }
+}
+
+/// A configuration with the tray close to level (the static wrench nearly
+/// normal), found by random search and coordinate descent, so that plans can
+/// approach the slip boundary from the feasible side.
+fn level_start(model: &Model, r: &mut impl Rng) -> DesiredState {
+    let p = model.nominal_params(&Float);
+    let z = vec![0.0; 7];
+    let tilt = |q: &[f64]| {
+        let (f, _) = object_wrench(&Float, model, &p, &RneaInput { q, qd: &z, qd_aux: None, qdd: &z, gravity: true });
+        (f[0] * f[0] + f[1] * f[1]).sqrt() / f[2].max(1e-9)
+    };
+    let mut best = start_state(r).q;
+    let mut bv = tilt(&best);
+    for _ in 0..300 {
+        let q = start_state(r).q;
+        let v = tilt(&q);
+        if v < bv {
+            bv = v;
+            best = q;
+        }
+    }
+    let mut step = 0.2;
+    while step > 1e-5 {
+        let mut improved = false;
+        for d in 0..7 {
+            for sg in [-1.0, 1.0] {
+                let mut q = best.clone();
+                q[d] += sg * step;
+                let v = tilt(&q);
+                if v < bv {
+                    bv = v;
+                    best = q;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    DesiredState::at_rest(best)
+}
+
+fn settings(model: &Model, n_t: usize) -> ReachSettings {
+    let mut s = ReachSettings::for_model(model);
+    s.plan.n_t = n_t;
+    s.input = false;
+    s
+}
+
+fn contact_constraints(model: &Model, reach: &ReachSet) -> Vec<ContactConstraint> {
+    reach.intervals.iter().map(|i| ContactConstraint::new(i, model.dof(), model.contact.mu_s.lo(), model.contact.patch_radius.lo(), 0.01)).collect()
+}
+
+/// The three contact functions of a wrench (MATH §5), in the contact frame.
+fn h(f: &[f64; 3], n: &[f64; 3], mu: f64, radius: f64) -> [f64; 3] {
+    [-f[2], f[0] * f[0] + f[1] * f[1] - mu * mu * f[2] * f[2], n[1] * n[1] + n[0] * n[0] - radius * radius * f[2] * f[2]]
+}
+
+/// Is the wrench in the enclosure of interval `i` sliced at `k`, and are the
+/// constraint bounds above its contact functions?
+fn check_wrench(reach: &ReachSet, cons: &[ContactConstraint], i: usize, k: &[f64], f: &[f64; 3], n: &[f64; 3], mu: f64, radius: f64) -> Result<(), String> {
+    let iv = &reach.intervals[i];
+    let fs = iv.force.slice_k(k).unwrap().sliced.interval();
+    let ns = iv.moment.slice_k(k).unwrap().sliced.interval();
+    for c in 0..3 {
+        if !fs[c].contains(f[c]) || !ns[c].contains(n[c]) {
+            return Err(format!("interval {i}: wrench ({f:?}, {n:?}) outside ({fs:?}, {ns:?})"));
+        }
+    }
+    let hv = h(f, n, mu, radius);
+    let fast = cons[i].eval(k, None);
+    let sound = cons[i].sound_upper(k);
+    let margin = cons[i].margin;
+    if hv[0] + margin > fast.sep + 1e-9 || hv[1] > fast.slip + 1e-9 || hv[2] > fast.tip + 1e-9 {
+        return Err(format!("interval {i}: h = {hv:?} above the constraint values {fast:?}"));
+    }
+    if hv[0] + margin > sound.sep || hv[1] > sound.slip || hv[2] > sound.tip {
+        return Err(format!("interval {i}: h = {hv:?} above the sound bounds {sound:?}"));
+    }
+    Ok(())
+}
+
+#[test]
+fn reach_wrench_contains_sampled_wrenches() {
+    let model = builtin();
+    let tb = bounds(&model);
+    let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+    let tally = Tally::new("reach_wrench");
+    let mut r = rng(31);
+    for _ in 0..4 {
+        let start = start_state(&mut r);
+        let s = settings(&model, 32);
+        let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+        let cons = contact_constraints(&model, &reach);
+        for smp in 0..2600 {
+            let vertex = smp % 4 == 0;
+            let k: Vec<f64> = (0..7).map(|_| if vertex { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
+            let plan = Plan::new(start.clone(), k.clone(), &s.plan);
+            let i = r.gen_range(0..s.plan.n_t);
+            let ti = reach.intervals[i].t;
+            let t = (ti.lo() + r.gen_range(0.0..=1.0) * (ti.hi() - ti.lo())).clamp(ti.lo(), ti.hi());
+            let (qd_, qdd_, qddd_) = plan.eval(t);
+            // Tracking errors are bounded in the 2-norm (a ball per group).
+            let e = ball(&mut r, 7, tb.eps_p, vertex);
+            let ed = ball(&mut r, 7, tb.eps_v, vertex);
+            let da = ball(&mut r, 7, reach.intervals[i].accel_dev, vertex);
+            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let qv: Vec<f64> = (0..7).map(|j| qdd_[j] - ed[j]).collect();
+            let qa: Vec<f64> = (0..7).map(|j| qddd_[j] + da[j]).collect();
+            let p = Model::params_from(&Float, &sample_true(&model, &mut r, vertex));
+            let (f, n) = object_wrench(&Float, &model, &p, &RneaInput { q: &q, qd: &qv, qd_aux: None, qdd: &qa, gravity: true });
+            let res = check_wrench(&reach, &cons, i, &k, &f, &n, mu, radius);
+            assert!(tally.check(res.is_ok()), "{}", res.unwrap_err());
+        }
+    }
+    tally.finish(10_000);
+}
+
+fn c_norm(model: &Model, p: &[BodyParams<Float>], q: &[f64], qd: &[f64]) -> f64 {
+    let n = q.len();
+    (0..n)
+        .map(|i| {
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            waitr::dynamics::rnea(&Float, model, p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false }).tau.iter().map(|x| x * x).sum::<f64>()
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
+    // Whole rollouts of the controller on the true system. Plans are chosen
+    // among candidate k to come closest to the slip boundary.
+    use rayon::prelude::*;
+    let model = builtin();
+    let tb = bounds(&model);
+    let ctrl = RobustController::new(&model, tb);
+    let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+    let rollouts = 8;
+    let results: Vec<(usize, f64, f64)> = (0..rollouts)
+        .into_par_iter()
+        .map(|ro| {
+            let mut r = rng(500 + ro as u64);
+            // From a level tray, scale an initial acceleration (and velocity)
+            // of the plan by bisection until the worst slip bound over the
+            // plan at k = 0 is just below zero: a plan on the slip boundary.
+            let level = level_start(&model, &mut r);
+            let dir_a: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+            let dir_v: Vec<f64> = (0..7).map(|_| r.gen_range(-0.3..0.3)).collect();
+            let s = settings(&model, 32);
+            let state = |alpha: f64| DesiredState { q: level.q.clone(), qd: dir_v.iter().map(|x| x * alpha).collect(), qdd: dir_a.iter().map(|x| x * alpha).collect() };
+            let worst_at = |alpha: f64| -> (f64, ReachSet, Vec<ContactConstraint>) {
+                let reach = reach_iteration(&model, &state(alpha), &s, &tb).unwrap();
+                let cons = contact_constraints(&model, &reach);
+                let w = cons.iter().map(|c| c.sound_upper(&[0.0; 7]).slip).fold(f64::MIN, f64::max);
+                (w, reach, cons)
+            };
+            let (mut lo, mut hi) = (0.0, 6.0);
+            let (mut best, mut reach, mut cons) = worst_at(lo);
+            for _ in 0..14 {
+                let m = 0.5 * (lo + hi);
+                let (w, rs, cs) = worst_at(m);
+                if w <= 0.0 {
+                    lo = m;
+                    best = w;
+                    reach = rs;
+                    cons = cs;
+                } else {
+                    hi = m;
+                }
+            }
+            let start = state(lo);
+            let best_k = vec![0.0; 7];
+            let plan = Plan::new(start.clone(), best_k.clone(), &s.plan);
+            let tp = Model::params_from(&Float, &sample_true(&model, &mut r, ro % 2 == 0));
+            let mut steps = 0;
+            let mut worst_ratio = 0.0f64;
+            waitr::sim::simulate_chain(&ctrl, &tp, std::slice::from_ref(&plan), s.plan.t_p, 2e-3, |st| {
+                if st.t >= s.plan.t_f {
+                    return;
+                }
+                let i = ((st.t / s.plan.t_f * s.plan.n_t as f64) as usize).min(s.plan.n_t - 1);
+                // The executed acceleration from the true dynamics at this state.
+                let (f, n) = object_wrench(&Float, &model, &tp, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &st.qdd, gravity: true });
+                // The premise of the acceleration bound, checked on the run.
+                let cn = c_norm(&model, &tp, &st.q, &st.qd);
+                assert!(cn <= reach.intervals[i].c_norm && st.rho_norm <= reach.intervals[i].rho_norm, "state left the interval's bound box");
+                for j in 0..7 {
+                    worst_ratio = worst_ratio.max((st.qdd[j] - st.qdd_des[j]).abs() / reach.intervals[i].accel_dev);
+                }
+                check_wrench(&reach, &cons, i, &best_k, &f, &n, mu, radius).unwrap();
+                steps += 1;
+            })
+            .unwrap();
+            let _ = forward_dynamics;
+            (steps, best, worst_ratio)
+        })
+        .collect();
+    let steps: usize = results.iter().map(|r| r.0).sum();
+    let slips: Vec<f64> = results.iter().map(|r| r.1).collect();
+    eprintln!("reach closed loop: {rollouts} rollouts, {steps} steps checked; worst slip bound per plan {slips:?}; worst |q̈ − q̈_d|/a_i = {:.3}", results.iter().map(|r| r.2).fold(0.0, f64::max));
+    assert!(slips.iter().filter(|&&w| w <= 0.0 && w > -1e-3).count() >= rollouts / 2, "too few plans near the slip boundary: {slips:?}");
+    assert!(steps >= rollouts * 900, "checked only {steps} steps");
+}
+
+#[test]
+fn reach_contact_gradients_match_finite_differences() {
+    let model = builtin();
+    let tb = bounds(&model);
+    let mut r = rng(41);
+    let start = start_state(&mut r);
+    let s = settings(&model, 8);
+    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let cons = contact_constraints(&model, &reach);
+    let mut checked = 0;
+    for c in &cons {
+        for _ in 0..10 {
+            let k: Vec<f64> = (0..7).map(|_| r.gen_range(-0.95..0.95)).collect();
+            let mut g = [vec![0.0; 7], vec![0.0; 7], vec![0.0; 7]];
+            c.eval(&k, Some(&mut g));
+            for j in 0..7 {
+                let h = 1e-6;
+                let (mut kp, mut km) = (k.clone(), k.clone());
+                kp[j] += h;
+                km[j] -= h;
+                let (vp, vm) = (c.eval(&kp, None), c.eval(&km, None));
+                let fd = [(vp.sep - vm.sep) / (2.0 * h), (vp.slip - vm.slip) / (2.0 * h), (vp.tip - vm.tip) / (2.0 * h)];
+                for q in 0..3 {
+                    assert!((fd[q] - g[q][j]).abs() < 1e-5 * (1.0 + fd[q].abs()), "constraint {q}, k_{j}: {} vs fd {}", g[q][j], fd[q]);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 8 * 10 * 7 * 3);
+}
+
+#[test]
+fn reach_without_uncertainty_or_tracking_is_tight_on_the_nominal_plan() {
+    // --uncertainty 0 --tracking off: the enclosure of the nominal model's
+    // wrench along the nominal plan; it must contain it and be narrow.
+    let mut model = builtin();
+    for j in &mut model.joints {
+        j.uncertainty.mass = Interval::point(j.inertial.mass);
+        j.uncertainty.inertia = waitr::interval::IMat3::from_f64(j.inertial.inertia);
+    }
+    let o = model.object.as_mut().unwrap();
+    o.uncertainty.mass = Interval::point(o.inertial.mass);
+    o.uncertainty.inertia = waitr::interval::IMat3::from_f64(o.inertial.inertia);
+    let tb = bounds(&builtin());
+    let mut s = settings(&model, 128);
+    s.tracking = false;
+    let start = DesiredState { q: vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0], qd: vec![0.0; 7], qdd: vec![0.0; 7] };
+    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let k = [0.5, -0.3, 0.2, 0.8, -0.6, 0.1, -0.9];
+    let plan = Plan::new(start, k.to_vec(), &s.plan);
+    let p = model.nominal_params(&Float);
+    let mut worst_width: f64 = 0.0;
+    for iv in &reach.intervals {
+        let fs = iv.force.slice_k(&k).unwrap().sliced.interval();
+        for t in [iv.t.lo(), iv.t.mid(), iv.t.hi()] {
+            let t = t.clamp(0.0, s.plan.t_f);
+            let (q, qd, qdd) = plan.eval(t);
+            let (f, _) = object_wrench(&Float, &model, &p, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+            for c in 0..3 {
+                assert!(fs[c].contains(f[c]), "nominal wrench outside at t = {t}");
+            }
+        }
+        worst_width = worst_width.max(fs.iter().map(|x| x.width()).fold(0.0, f64::max));
+    }
+    eprintln!("nominal enclosure: widest force component {worst_width:e} N over one interval");
+    assert!(worst_width < 0.05, "the exact-model enclosure is too loose: {worst_width}");
+}
