@@ -22,6 +22,8 @@ enum Command {
     Dynamics(waitr::cli::dynamics::DynamicsArgs),
     /// Certified mass-matrix eigenvalue bounds and the tracking bounds they give.
     CertifyModel(waitr::cli::certify_model::CertifyModelArgs),
+    /// Per time interval: contact-wrench enclosures at a plan k and the contact constraint bounds.
+    Reach(waitr::cli::reach::ReachArgs),
     /// Inspect a model.
     Model {
         #[command(subcommand)]
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Experiment { json } => waitr::cli::experiment::run(json),
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
+        Command::Reach(a) => waitr::cli::reach::run(&a),
         Command::Model { what: ModelCommand::Show(a) } => waitr::cli::model_show::run(&a),
     }
 }

@@ -143,3 +143,41 @@ fn cli_experiment_reports_status_and_exits_0() {
     assert_eq!(code, 0);
     assert!(out.contains("pz") && out.contains("interval"));
 }
+
+#[test]
+fn cli_reach_json_has_the_stable_keys_and_tracking_widens() {
+    let q0 = "0,-0.5,0,-1.5,0,0.5,0";
+    let args = |extra: &[&str]| -> serde_json::Value {
+        let mut a = vec!["reach", "--q0", q0, "--qd0", Z7, "--qdd0", Z7, "--k", "0.3,0,-0.2,0,0,0.5,0", "--n-t", "8", "--json"];
+        a.extend_from_slice(extra);
+        let (code, out, err) = waitr(&a);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let v = args(&[]);
+    for key in ["eps_p", "eps_v", "t_f", "eta", "accel_bound", "intervals"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    let iv = &v["intervals"][3];
+    assert_eq!(iv["t"].as_array().unwrap().len(), 2);
+    assert_eq!(iv["force"].as_array().unwrap().len(), 3);
+    assert_eq!(iv["moment"][2].as_array().unwrap().len(), 2);
+    for key in ["h_sep", "h_slip", "h_tip"] {
+        assert!(iv[key].is_number());
+    }
+    let exact = args(&["--uncertainty", "0", "--tracking", "off"]);
+    assert_eq!(exact["eps_p"], 0.0);
+    let width = |v: &serde_json::Value| v["intervals"][3]["force"][2][1].as_f64().unwrap() - v["intervals"][3]["force"][2][0].as_f64().unwrap();
+    assert!(width(&exact) < width(&v), "tracking and uncertainty must widen the enclosure");
+    assert!(width(&exact) < 0.02, "exact-model enclosure too wide: {}", width(&exact));
+}
+
+#[test]
+fn cli_reach_bad_input_exits_2() {
+    let q0 = "0,-0.5,0,-1.5,0,0.5,0";
+    expect_bad_input(&["reach", "--q0", q0, "--qd0", Z7, "--qdd0", Z7, "--k", "0,0,0,1.5,0,0,0"], &["--k", "outside [-1, 1]"]);
+    expect_bad_input(&["reach", "--q0", q0, "--qd0", Z7, "--qdd0", Z7, "--k", Z7, "--tracking", "maybe"], &["--tracking"]);
+    expect_bad_input(&["reach", "--q0", q0, "--qd0", Z7, "--qdd0", Z7, "--k", Z7, "--uncertainty", "1.5"], &["--uncertainty"]);
+    let urdf = tmp("noobj2.urdf", &arm("", GOOD_INERTIAL));
+    expect_bad_input(&["reach", "--model", &urdf, "--q0", "0,0", "--qd0", "0,0", "--qdd0", "0,0", "--k", "0,0"], &["no object"]);
+}

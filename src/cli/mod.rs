@@ -6,3 +6,4 @@ pub mod certify_model;
 pub mod dynamics;
 pub mod experiment;
 pub mod model_show;
+pub mod reach;

@@ -207,3 +207,35 @@ impl Model {
         format!("{h:016x}")
     }
 }
+
+impl Model {
+    /// The same model with every body's mass and inertia uncertain by `±u`
+    /// (relative; `u = 0` gives the exact nominal model). COM boxes are kept.
+    ///
+    /// # Errors
+    /// `Input` unless `0 ≤ u < 1`.
+    pub fn with_relative_uncertainty(&self, u: f64) -> crate::Result<Model> {
+        if !(u.is_finite() && (0.0..1.0).contains(&u)) {
+            return Err(crate::Error::input(format!("--uncertainty: {u} must be in [0, 1)")));
+        }
+        let rel = |x: f64| {
+            if u == 0.0 {
+                return Interval::point(x);
+            }
+            let (a, b) = (x * (1.0 - u), x * (1.0 + u));
+            Interval::new(a.min(b).next_down(), a.max(b).next_up()).expect("finite parameter")
+        };
+        let mut m = self.clone();
+        let apply = |i: &Inertial, b: &mut InertialBox| {
+            b.mass = rel(i.mass);
+            b.inertia = IMat3(i.inertia.map(|row| row.map(rel)));
+        };
+        for j in &mut m.joints {
+            apply(&j.inertial, &mut j.uncertainty);
+        }
+        if let Some(o) = &mut m.object {
+            apply(&o.inertial, &mut o.uncertainty);
+        }
+        Ok(m)
+    }
+}
