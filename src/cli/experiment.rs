@@ -6,6 +6,10 @@ use std::process::ExitCode;
 pub const CAPABILITIES: &[(&str, &str)] = &[
     ("interval", "outward-rounded intervals, rigorous sin/cos/sqrt, interval 3-vectors and 3x3 matrices"),
     ("pz", "sparse polynomial zonotopes: sum, products, cross/dot, transpose, slice, bounds, reduction, sin/cos Taylor enclosures, joint rotations"),
+    ("model", "URDF serial chains with the object on its contact joint; built-in Kinova Gen3 + tray + cube; interval inertial parameters"),
+    ("dynamics", "one RNEA for floats, intervals and PZs; CRBA; forward dynamics; certified mass-matrix eigenvalue bounds (waitr certify-model)"),
+    ("control", "Bernstein plans and their enclosures; robust passivity-based controller; tracking, input and acceleration bounds; closed-loop simulation"),
+    ("reach", "contact-wrench reachable sets and the separation/slip/tip constraints (waitr reach)"),
 ];
 
 pub fn run(json: bool) -> ExitCode {
