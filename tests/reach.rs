@@ -389,3 +389,60 @@ fn reach_tightness_ratio_is_finite_and_reported() {
         std::fs::write(format!("{dir}/reach_tightness.md"), md).unwrap();
     }
 }
+
+#[test]
+fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
+    // Closed-loop rollouts: the executed q, q̇ and the applied input u lie in
+    // the P(k) ± R (+ input radius) ranges the limit constraints are built on.
+    use waitr::constraints::{limit_constraints, LimitKind};
+    let model = builtin();
+    let tb = bounds(&model);
+    let ctrl = RobustController::new(&model, tb);
+    let mut checked = 0usize;
+    let mut r = rng(909);
+    for ro in 0..3 {
+        let start = start_state(&mut r);
+        let mut s = settings(&model, 16);
+        s.input = true;
+        let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let plan = Plan::new(start.clone(), k.clone(), &s.plan);
+        let limits: Vec<_> = reach.intervals.iter().map(|iv| limit_constraints(&model, iv)).collect();
+        let tp = Model::params_from(&Float, &sample_true(&model, &mut r, ro % 2 == 0));
+        waitr::sim::simulate_chain(&ctrl, &tp, std::slice::from_ref(&plan), s.plan.t_p, 2e-3, |st| {
+            if st.t >= s.plan.t_f {
+                return;
+            }
+            let i = ((st.t / s.plan.t_f * s.plan.n_t as f64) as usize).min(s.plan.n_t - 1);
+            for c in &limits[i] {
+                let p = c.comp.poly.eval(&k);
+                let rad = c.comp.radius;
+                let (value, extra) = match c.kind {
+                    LimitKind::PositionUpper | LimitKind::PositionLower => (st.q[c.joint], 0.0),
+                    LimitKind::Velocity => (st.qd[c.joint], 0.0),
+                    LimitKind::Torque => (st.u[c.joint], reach.intervals[i].input_radius),
+                };
+                // Strict check: P(k) enclosed in interval arithmetic.
+                let pi = c.comp.poly.eval_interval(&k);
+                let lo = (pi - waitr::interval::Interval::point(rad + extra)).lo();
+                let hi = (pi + waitr::interval::Interval::point(rad + extra)).hi();
+                assert!(lo <= value && value <= hi, "{:?} of joint {} at t = {}: {value} outside {p} ± {}", c.kind, c.joint, st.t, rad + extra);
+                // The constraint value bounds the limit function itself.
+                let mut g = vec![0.0; 7];
+                let v = c.eval(&k, &mut g);
+                let joint = &model.joints[c.joint];
+                let truth = match c.kind {
+                    LimitKind::PositionUpper => value - joint.position_limit.unwrap().1,
+                    LimitKind::PositionLower => joint.position_limit.unwrap().0 - value,
+                    LimitKind::Velocity => value.abs() - joint.velocity_limit,
+                    LimitKind::Torque => value.abs() - joint.torque_limit,
+                };
+                assert!(truth <= c.sound_upper(&k), "{:?}: limit function {truth} above its bound {v}", c.kind);
+                checked += 1;
+            }
+        })
+        .unwrap();
+    }
+    eprintln!("limit components: {checked} checks on 3 rollouts");
+    assert!(checked > 3 * 900 * 7 * 2, "checked only {checked}");
+}

@@ -66,8 +66,8 @@ pub fn run(a: &ReachArgs) -> ExitCode {
         if a.n_t == 0 || a.n_t > 100_000 {
             return Err(crate::Error::input(format!("--n-t: {} must be between 1 and 100000", a.n_t)));
         }
-        if !(a.margin.is_finite() && a.margin >= 0.0) {
-            return Err(crate::Error::input(format!("--margin: {} must be a non-negative number", a.margin)));
+        if !(a.margin.is_finite() && a.margin > 0.0) {
+            return Err(crate::Error::input(format!("--margin: {} must be a positive number (N)", a.margin)));
         }
         let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
         let tb = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;

@@ -146,7 +146,12 @@ pub struct ContactValues {
 }
 
 impl ContactConstraint {
+    /// # Panics
+    /// Unless `μ ≥ 0`, the patch radius `≥ 0` and the margin `> 0` (the squared
+    /// slip and tip conditions are meaningful only with `f_z > 0`).
+    #[track_caller]
     pub fn new(r: &IntervalReach, n_joints: usize, mu: f64, patch_radius: f64, margin: f64) -> Self {
+        assert!(mu >= 0.0 && patch_radius >= 0.0 && margin > 0.0, "ContactConstraint::new: mu {mu}, radius {patch_radius}, margin {margin}");
         ContactConstraint {
             interval: r.index,
             t: r.t,
@@ -193,7 +198,12 @@ impl ContactConstraint {
     }
 
     /// Rigorous upper bounds of the three constraints at `k`.
+    ///
+    /// # Panics
+    /// If some `k_j` is outside `[−1, 1]` (the enclosure says nothing there).
+    #[track_caller]
     pub fn sound_upper(&self, k: &[f64]) -> ContactValues {
+        assert!(k.iter().all(|x| (-1.0..=1.0).contains(x)), "sound_upper: k outside [-1, 1]");
         let comp = |c: &Component| c.poly.eval_interval(k) + Interval::new(-c.radius, c.radius).unwrap();
         let (fx, fy, fz, nx, ny) = (comp(&self.fx), comp(&self.fy), comp(&self.fz), comp(&self.nx), comp(&self.ny));
         // inf f_z² over f_z ≥ lo is max(0, lo)².

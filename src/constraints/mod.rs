@@ -3,5 +3,7 @@
 //! optimiser and soundly (interval arithmetic) for the certificate.
 
 pub mod contact;
+pub mod limits;
 
 pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly};
+pub use limits::{limit_constraints, LimitConstraint, LimitKind};

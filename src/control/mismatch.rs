@@ -40,7 +40,9 @@ impl MismatchBound {
             j.armature = 0.0;
             j.damping = 0.0;
         }
-        let com_exact = model.bodies_box().all(|b| b.com.0.iter().all(|c| c.is_point()));
+        // The linear route needs each centre of mass known exactly and equal
+        // to the nominal one.
+        let com_exact = model.bodies_nominal().zip(model.bodies_box()).all(|(n, b)| (0..3).all(|k| b.com.0[k].is_point() && b.com.0[k].lo() == n.com[k]));
         let deviation = model
             .bodies_nominal()
             .zip(model.bodies_box())

@@ -142,7 +142,7 @@ impl<const N: usize> MonoAcc<N> {
                 return;
             }
             let i = idx as usize;
-            if &self.rows[i * self.w..(i + 1) * self.w] == key {
+            if self.rows[i * self.w..(i + 1) * self.w].iter().zip(key).all(|(a, b)| a == b) {
                 self.merged = true;
                 let acc = &mut self.coeffs[i];
                 for k in 0..N {

@@ -11,6 +11,7 @@
 
 use super::coeff::{abs, norm};
 use super::exponent::{all_even, lane};
+
 use super::{IndetKind, Pz};
 use crate::interval::round::{add_up, dot_error_up, mul_up};
 
@@ -35,32 +36,53 @@ impl<const N: usize> Pz<N> {
     /// A PZ with fewer monomials that contains `self`.
     pub fn reduce(&self, opts: &ReduceOptions) -> Pz<N> {
         let n = self.len();
+        let w = self.words();
+        let check_degree = opts.max_degree < super::MAX_DEGREE;
         let mut fold = vec![false; n];
-        // Tiers: 2 = k-only (what the optimiser slices), 1 = linear in one
-        // tracking-error indeterminate (what norm-aware bounds exploit),
-        // 0 = everything else; lower tiers are folded first.
-        let mut candidates: Vec<(u8, f64, usize)> = Vec::with_capacity(n);
+        let mut kept = 0usize;
         for i in 0..n {
-            let nrm = norm(&self.coeffs[i]);
-            let too_high = (0..self.vars.len()).any(|l| lane(self.row(i), l) > opts.max_degree);
-            if too_high || nrm < opts.threshold {
+            let too_high = check_degree && (0..self.vars.len()).any(|l| lane(self.row(i), l) > opts.max_degree);
+            if too_high || norm(&self.coeffs[i]) < opts.threshold {
                 fold[i] = true;
             } else {
-                let row = self.row(i);
-                let k_only = (0..self.vars.len()).all(|l| lane(row, l) == 0 || self.vars[l].is_k());
-                let used: Vec<usize> = (0..self.vars.len()).filter(|&l| lane(row, l) != 0).collect();
-                let tracking_linear = used.len() == 1
-                    && lane(row, used[0]) == 1
-                    && matches!(self.vars[used[0]].kind(), IndetKind::TrackingPos | IndetKind::TrackingVel | IndetKind::TrackingAcc);
-                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, nrm, i));
+                kept += 1;
             }
         }
-        if candidates.len() > opts.max_monomials {
+        if kept > opts.max_monomials {
+            // Lanes of k indeterminates and of tracking-error indeterminates.
+            let mut k_mask = vec![0u64; w];
+            let mut tr_mask = vec![0u64; w];
+            for (l, v) in self.vars.iter().enumerate() {
+                let m = 0xffu64 << (8 * (l % super::exponent::LANES));
+                if v.is_k() {
+                    k_mask[l / super::exponent::LANES] |= m;
+                }
+                if matches!(v.kind(), IndetKind::TrackingPos | IndetKind::TrackingVel | IndetKind::TrackingAcc) {
+                    tr_mask[l / super::exponent::LANES] |= m;
+                }
+            }
+            let mut candidates: Vec<(u8, f64, usize)> = Vec::with_capacity(kept);
+            for i in 0..n {
+                if fold[i] {
+                    continue;
+                }
+                let row = self.row(i);
+                let k_only = row.iter().zip(&k_mask).all(|(r, m)| r & !m == 0);
+                // Linear in one tracking indeterminate: the row is a single set
+                // bit, at the bottom of a tracking lane (exponent 1).
+                let tracking_linear = row.iter().map(|r| r.count_ones()).sum::<u32>() == 1
+                    && row.iter().zip(&tr_mask).all(|(r, m)| r & !m == 0)
+                    && row.iter().all(|r| *r == 0 || r.trailing_zeros() % 8 == 0);
+                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norm(&self.coeffs[i]), i));
+            }
             // Lowest tier first, then smallest norm first.
-            candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-            for &(_, _, i) in &candidates[..candidates.len() - opts.max_monomials] {
+            candidates.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            for &(_, _, i) in &candidates[..kept - opts.max_monomials] {
                 fold[i] = true;
             }
+        }
+        if !fold.iter().any(|&f| f) {
+            return self.clone();
         }
         self.fold(&fold)
     }

@@ -146,7 +146,12 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         let nominal = model.nominal_params(&alg);
         rnea(&alg, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
     });
-    let input_radius = if s.tracking { b.robust_input_bound(rho_norm) } else { 0.0 };
+    // The applied input is fl(τ_nom) + v: the robust term's bound plus the
+    // float nominal torque's distance from the exact one the PZ encloses
+    // (the controller checks it against the allowance), doubled to cover the
+    // rounding of λ r/‖r‖ as well.
+    let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
+    let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
     IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, q, qd }
 }
 
