@@ -766,3 +766,27 @@ fn pz_rotation_with_indeterminate_remainders_contains_true_rotation() {
     });
     tally.finish(MIN);
 }
+
+#[test]
+fn pz_product_with_cutoff_contains_exact_product() {
+    // Large operands so that the cutoff path runs (≥ 1024 pairs).
+    let gen = GenOpts { max_monomials: 48, ..GenOpts::default() };
+    let tally = Tally::new("pz_product_cutoff");
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let p: Pz<3> = random_pz(r, gen);
+        let q: Pz<3> = random_pz(r, gen);
+        let rel = [1e-6, 1e-3, 0.1, 0.5][rand::Rng::gen_range(r, 0..4)];
+        let out = product_with_cutoff::<3, 3, 3, Cross>(&p, &q, rel);
+        out.check_invariants().map_err(|e| e.to_string())?;
+        for _ in 0..POINTS {
+            let x = random_point(r);
+            let vp = eval_point(&p, &x, &random_rem(r, p.remainder()));
+            let vq = eval_point(&q, &x, &random_rem(r, q.remainder()));
+            if !tally.check(contains_at(&out, &x, &exact_cross(&vp, &vq))) {
+                return Err(format!("cutoff product escape (rel {rel})"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}

@@ -20,7 +20,7 @@ mod rotation;
 pub use coeff::{Bilinear, Cross, Dot, MatMat, MatVec, ScalarLeft};
 pub use exponent::MAX_DEGREE;
 pub use indet::{IndetId, IndetKind, IndetRegistry};
-pub use product::product;
+pub use product::{product, product_with_cutoff};
 pub use pz::{IntervalAs, Pz, PzMat3, PzScalar, PzVec3};
 pub use reduce::ReduceOptions;
 pub use slice::SliceK;

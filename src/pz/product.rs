@@ -16,14 +16,80 @@ use crate::interval::round::{add_up, dot_error_up};
 /// `{B(p, q) : p ∈ P, q ∈ Q}` for the bilinear map `Op`, where `P` and `Q`
 /// are evaluated at the same point of their shared indeterminates.
 pub fn product<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>>(p: &Pz<A>, q: &Pz<B>) -> Pz<O> {
+    product_with_cutoff::<A, B, O, Op>(p, q, 0.0)
+}
+
+fn max_abs<const N: usize>(c: &[f64; N]) -> f64 {
+    c.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// As [`product`], but every pair of monomials whose product is certainly
+/// smaller than `rel_cutoff` times the largest pair's (entrywise bound
+/// `TERMS · max|g| · max|h|`) is not formed: its magnitude
+/// `B_abs(|g|, |h|)` goes straight into the remainder (sound: `|x^α| ≤ 1`).
+/// Monomials of `q` are visited in decreasing magnitude, so the skipped tail of
+/// each row is bounded in O(1) with suffix sums (bilinearity of `B_abs`).
+pub fn product_with_cutoff<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>>(p: &Pz<A>, q: &Pz<B>, rel_cutoff: f64) -> Pz<O> {
+    if rel_cutoff <= 0.0 || p.len() * q.len() < 1024 {
+        return product_full::<A, B, O, Op>(p, q);
+    }
+    let mp = p.coeffs.iter().map(max_abs).fold(max_abs(&p.center), f64::max);
+    let mq = q.coeffs.iter().map(max_abs).fold(max_abs(&q.center), f64::max);
+    let cutoff = rel_cutoff * Op::TERMS as f64 * mp * mq;
+    // Order q's monomials by decreasing magnitude (a permutation: exact).
+    let mut order: Vec<usize> = (0..q.len()).collect();
+    order.sort_unstable_by(|&a, &b| max_abs(&q.coeffs[b]).total_cmp(&max_abs(&q.coeffs[a])));
+    let wq = q.words();
+    let mut rows = Vec::with_capacity(q.rows.len());
+    let mut coeffs = Vec::with_capacity(q.len());
+    for &j in &order {
+        rows.extend_from_slice(&q.rows[j * wq..(j + 1) * wq]);
+        coeffs.push(q.coeffs[j]);
+    }
+    let qs = Pz { vars: q.vars.clone(), center: q.center, rows, coeffs, rem: q.rem };
+    // Suffix sums of |h_j| (rounded up) and the cut position for each row of p.
+    let mut suffix = vec![[0.0f64; B]; qs.len() + 1];
+    for j in (0..qs.len()).rev() {
+        suffix[j] = add_up_n(&suffix[j + 1], &abs(&qs.coeffs[j]));
+    }
+    let mags: Vec<f64> = qs.coeffs.iter().map(max_abs).collect();
+    let cut: Vec<usize> = p
+        .coeffs
+        .iter()
+        .map(|g| {
+            let mg = max_abs(g) * Op::TERMS as f64;
+            // First j whose pair bound falls below the cutoff (mags decrease).
+            mags.partition_point(|&mh| mg * mh * (1.0 + 1e-12) >= cutoff)
+        })
+        .collect();
+    let mut folded = [0.0f64; O];
+    for (i, g) in p.coeffs.iter().enumerate() {
+        if cut[i] < qs.len() {
+            folded = add_up_n(&folded, &Op::apply_abs_up(&abs(g), &suffix[cut[i]]));
+        }
+    }
+    product_core::<A, B, O, Op>(p, &qs, Some(&cut), folded)
+}
+
+fn product_full<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>>(p: &Pz<A>, q: &Pz<B>) -> Pz<O> {
+    product_core::<A, B, O, Op>(p, q, None, [0.0; O])
+}
+
+/// The product over all pairs `(i, j)` with `j < cut[i]` (all pairs if `cut`
+/// is `None`); `skipped` bounds the magnitudes of the pairs left out.
+fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>>(p: &Pz<A>, q: &Pz<B>, cut: Option<&[usize]>, skipped: [f64; O]) -> Pz<O> {
     let vars = union_vars(&p.vars, &q.vars);
     let w = words_for(vars.len());
     let rp = remap_rows(&p.rows, &p.vars, &vars);
     let rq = remap_rows(&q.rows, &q.vars, &vars);
     let (np, nq) = (p.len(), q.len());
 
-    let mut acc = MonoAcc::<O>::new(w, np * nq + np + nq);
-    let mut folded = [0.0f64; O];
+    let pairs: usize = match cut {
+        Some(c) => c.iter().sum(),
+        None => np * nq,
+    };
+    let mut acc = MonoAcc::<O>::new(w, pairs + np + nq);
+    let mut folded = skipped;
     // Centre × centre, centre × monomials, monomials × centre.
     let center = Op::apply(&p.center, &q.center);
     for j in 0..nq {
@@ -36,7 +102,7 @@ pub fn product<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B
     if w == 1 {
         for i in 0..np {
             let (ri, gi) = (rp[i], &p.coeffs[i]);
-            for j in 0..nq {
+            for j in 0..cut.map_or(nq, |c| c[i]) {
                 let key = ri + rq[j];
                 if key & 0x8080_8080_8080_8080 != 0 {
                     folded = add_up_n(&folded, &Op::apply_abs_up(&abs(gi), &abs(&q.coeffs[j])));
@@ -49,7 +115,7 @@ pub fn product<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B
         let mut key = vec![0u64; w];
         for i in 0..np {
             let ri = &rp[i * w..(i + 1) * w];
-            for j in 0..nq {
+            for j in 0..cut.map_or(nq, |c| c[i]) {
                 let rj = &rq[j * w..(j + 1) * w];
                 for t in 0..w {
                     key[t] = ri[t] + rj[t];

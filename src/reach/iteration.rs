@@ -33,6 +33,8 @@ pub struct ReachSettings {
     pub taylor_degree: u32,
     /// Reduction applied after every product.
     pub reduce: ReduceOptions,
+    /// Relative cutoff of monomial pairs inside products (see `pz::product_with_cutoff`).
+    pub cutoff: f64,
     /// Include the tracking error (off: the desired motion only).
     pub tracking: bool,
     /// Also compute the nominal input enclosure (for torque limits).
@@ -45,6 +47,7 @@ impl ReachSettings {
             plan: PlanSettings::for_joints(model.dof()),
             taylor_degree: 2,
             reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
+            cutoff: 1e-5,
             tracking: true,
             input: true,
         }
@@ -135,7 +138,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
 
     let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
-    let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce) };
+    let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
     let params = model.interval_params(&alg);
     let (force, moment) = object_wrench(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
     let input = s.input.then(|| {

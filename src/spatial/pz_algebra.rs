@@ -3,7 +3,7 @@
 
 use super::{Algebra, Mat3, Vec3};
 use crate::interval::{IMat3, IVec3, Interval};
-use crate::pz::{IndetId, IndetKind, IntervalAs, Pz, ReduceOptions, RemainderAs, TaylorOptions};
+use crate::pz::{product_with_cutoff, Cross, Dot, IndetId, IndetKind, IntervalAs, MatVec, Pz, ReduceOptions, RemainderAs, ScalarLeft, TaylorOptions};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Pzs {
@@ -12,6 +12,9 @@ pub struct Pzs {
     /// Applied to the result of every product (keeps set sizes bounded;
     /// `k`-only monomials are folded last).
     pub reduce: Option<ReduceOptions>,
+    /// Relative cutoff below which monomial pairs of a product go straight to
+    /// the remainder (`product_with_cutoff`); 0 forms every pair.
+    pub cutoff: f64,
 }
 
 impl Pzs {
@@ -48,7 +51,7 @@ impl Algebra for Pzs {
         a.add(b)
     }
     fn s_mul(&self, a: &Pz<1>, b: &Pz<1>) -> Pz<1> {
-        self.r(a.mul(b))
+        self.r(product_with_cutoff::<1, 1, 1, ScalarLeft>(a, b, self.cutoff))
     }
     fn s_scale(&self, a: &Pz<1>, k: f64) -> Pz<1> {
         a.scale(k)
@@ -63,13 +66,13 @@ impl Algebra for Pzs {
         a.sub(b)
     }
     fn cross(&self, a: &Pz<3>, b: &Pz<3>) -> Pz<3> {
-        self.r(a.cross(b))
+        self.r(product_with_cutoff::<3, 3, 3, Cross>(a, b, self.cutoff))
     }
     fn dot(&self, a: &Pz<3>, b: &Pz<3>) -> Pz<1> {
-        self.r(a.dot(b))
+        self.r(product_with_cutoff::<3, 3, 1, Dot>(a, b, self.cutoff))
     }
     fn v_scale(&self, s: &Pz<1>, v: &Pz<3>) -> Pz<3> {
-        self.r(s.mul_coeffs(v))
+        self.r(product_with_cutoff::<1, 3, 3, ScalarLeft>(s, v, self.cutoff))
     }
     fn s_times_const_v(&self, s: &Pz<1>, v: Vec3) -> Pz<3> {
         s.outer_intervals(&v.map(Interval::point))
@@ -78,10 +81,10 @@ impl Algebra for Pzs {
         self.r(v.dot(&Pz::constant(a)))
     }
     fn m_vec(&self, m: &Pz<9>, v: &Pz<3>) -> Pz<3> {
-        self.r(m.mul_vec(v))
+        self.r(product_with_cutoff::<9, 3, 3, MatVec>(m, v, self.cutoff))
     }
     fn mt_vec(&self, m: &Pz<9>, v: &Pz<3>) -> Pz<3> {
-        self.r(m.transpose().mul_vec(v))
+        self.r(product_with_cutoff::<9, 3, 3, MatVec>(&m.transpose(), v, self.cutoff))
     }
     fn const_m_vec(&self, c: &Mat3, v: &Pz<3>) -> Pz<3> {
         self.r(Pz::constant(flat(c)).mul_vec(v))
