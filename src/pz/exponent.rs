@@ -70,11 +70,12 @@ pub(crate) fn union_vars(a: &[IndetId], b: &[IndetId]) -> Vec<IndetId> {
     out
 }
 
-/// Rewrite rows laid out over `from` into the layout over `to ⊇ from`.
-pub(crate) fn remap_rows(rows: &[u64], from: &[IndetId], to: &[IndetId]) -> Vec<u64> {
+/// Rewrite rows laid out over `from` into the layout over `to ⊇ from`
+/// (borrowed unchanged when the layouts agree).
+pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) -> std::borrow::Cow<'a, [u64]> {
     let (wf, wt) = (words_for(from.len()), words_for(to.len()));
     if from == to {
-        return rows.to_vec();
+        return std::borrow::Cow::Borrowed(rows);
     }
     let pos: Vec<usize> = from.iter().map(|v| to.binary_search(v).expect("`to` must contain `from`")).collect();
     let n = if wf == 0 { 0 } else { rows.len() / wf };
@@ -89,7 +90,7 @@ pub(crate) fn remap_rows(rows: &[u64], from: &[IndetId], to: &[IndetId]) -> Vec<
             }
         }
     }
-    out
+    std::borrow::Cow::Owned(out)
 }
 
 /// Accumulates `(row, coefficient)` pairs, adding coefficients of equal rows.

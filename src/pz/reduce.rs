@@ -75,9 +75,11 @@ impl<const N: usize> Pz<N> {
                     && row.iter().all(|r| *r == 0 || r.trailing_zeros() % 8 == 0);
                 candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norm(&self.coeffs[i]), i));
             }
-            // Lowest tier first, then smallest norm first.
-            candidates.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-            for &(_, _, i) in &candidates[..kept - opts.max_monomials] {
+            // Lowest tier first, then smallest norm first: partition so the
+            // first `kept − cap` entries are the ones to fold.
+            let nfold = kept - opts.max_monomials;
+            candidates.select_nth_unstable_by(nfold - 1, |a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            for &(_, _, i) in &candidates[..nfold] {
                 fold[i] = true;
             }
         }

@@ -66,7 +66,7 @@ pub struct IntervalReach {
     pub input: Option<Vec<Pz<1>>>,
     /// `|u_j − τ_nom,j| ≤ input_radius` for the applied input.
     pub input_radius: f64,
-    /// `ρ̄ ≥ ‖ρ‖` and `c̄ ≥ ‖C‖_F` over the interval's states.
+    /// `ρ̄ ≥ ‖ρ‖` and `c̄ ≥ ‖C‖_F ≥ ‖C‖₂` over the interval's states.
     pub rho_norm: f64,
     pub c_norm: f64,
     /// Bound on `|q̈_j − q̈_d,j|` used.
@@ -100,23 +100,20 @@ fn norm_up(v: &[f64]) -> f64 {
     sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
 }
 
-/// `c̄ ≥ ‖C(q, q̇)‖_F` for all states in the boxes and parameters in the box:
-/// column `i` of `C` is the RNEA with `q̇_a = e_i`, `q̈_a = 0`, no gravity, on
-/// the model without damping (armature multiplies `q̈_a = 0`).
+/// `c̄ ≥ ‖C(q, q̇)‖₂` for all states in the boxes and parameters in the box.
+/// `C x` is the RNEA with `q̇_a = x`, `q̈_a = 0`, no gravity, on the model
+/// without damping (armature multiplies `q̈_a = 0`); one interval evaluation
+/// over `x ∈ [−1, 1]^n` bounds every row's absolute sum `s_j ≥ Σ_i |C_ji|`,
+/// and `‖C r‖₂ ≤ ‖s‖₂ ‖r‖_∞ ≤ ‖s‖₂ ‖r‖₂`.
 fn coriolis_norm(model: &Model, q: &[Interval], qd: &[Interval]) -> f64 {
     let mut m = model.clone();
     m.joints.iter_mut().for_each(|j| j.damping = 0.0);
     let p = m.interval_params(&Intervals);
     let n = m.dof();
     let zero = vec![Interval::ZERO; n];
-    let mut sum = 0.0;
-    for i in 0..n {
-        let mut e = zero.clone();
-        e[i] = Interval::ONE;
-        let col = rnea(&Intervals, &m, &p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &zero, gravity: false }).tau;
-        sum = col.iter().fold(sum, |acc, c| add_up(acc, mul_up(c.mag(), c.mag())));
-    }
-    sqrt_up(sum)
+    let unit = vec![Interval::UNIT; n];
+    let rows = rnea(&Intervals, &m, &p, &RneaInput { q, qd, qd_aux: Some(&unit), qdd: &zero, gravity: false }).tau;
+    norm_up(&rows.iter().map(|c| c.mag()).collect::<Vec<_>>())
 }
 
 /// Compute one interval's sets.
