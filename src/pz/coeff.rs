@@ -16,10 +16,10 @@ pub(crate) fn add_up_n<const N: usize>(a: &[f64; N], b: &[f64; N]) -> [f64; N] {
     std::array::from_fn(|k| add_up(a[k], b[k]))
 }
 
-/// Euclidean norm of a coefficient (ordering only; not a bound).
+/// Squared Euclidean norm of a coefficient (ordering and thresholds only; not a bound).
 #[inline]
-pub(crate) fn norm<const N: usize>(a: &[f64; N]) -> f64 {
-    a.iter().map(|x| x * x).sum::<f64>().sqrt()
+pub(crate) fn norm_sq<const N: usize>(a: &[f64; N]) -> f64 {
+    a.iter().map(|x| x * x).sum()
 }
 
 /// A bilinear map `R^A × R^B → R^O` on coefficients.

@@ -83,10 +83,14 @@ pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) 
     for m in 0..n {
         let src = &rows[m * wf..(m + 1) * wf];
         let dst = &mut out[m * wt..(m + 1) * wt];
-        for (l, &p) in pos.iter().enumerate() {
-            let e = lane(src, l);
-            if e != 0 {
-                set_lane(dst, p, e);
+        for (w, &word) in src.iter().enumerate() {
+            // Visit only the non-zero lanes of the word.
+            let mut x = word;
+            while x != 0 {
+                let byte = (x.trailing_zeros() / 8) as usize;
+                let e = ((x >> (8 * byte)) & 0xff) as u8;
+                x &= !(0xffu64 << (8 * byte));
+                set_lane(dst, pos[w * LANES + byte], e);
             }
         }
     }

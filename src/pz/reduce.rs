@@ -9,7 +9,7 @@
 //! moves the centre by `g/2` and adds `|g|/2` to the remainder (once: halving
 //! twice is a known bug of other implementations). Proof: `proofs/pz_reduce.md`.
 
-use super::coeff::{abs, norm};
+use super::coeff::{abs, norm_sq};
 use super::exponent::{all_even, lane};
 
 use super::{IndetKind, Pz};
@@ -42,7 +42,7 @@ impl<const N: usize> Pz<N> {
         let mut kept = 0usize;
         for i in 0..n {
             let too_high = check_degree && (0..self.vars.len()).any(|l| lane(self.row(i), l) > opts.max_degree);
-            if too_high || norm(&self.coeffs[i]) < opts.threshold {
+            if too_high || norm_sq(&self.coeffs[i]) < opts.threshold * opts.threshold {
                 fold[i] = true;
             } else {
                 kept += 1;
@@ -73,7 +73,7 @@ impl<const N: usize> Pz<N> {
                 let tracking_linear = row.iter().map(|r| r.count_ones()).sum::<u32>() == 1
                     && row.iter().zip(&tr_mask).all(|(r, m)| r & !m == 0)
                     && row.iter().all(|r| *r == 0 || r.trailing_zeros() % 8 == 0);
-                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norm(&self.coeffs[i]), i));
+                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norm_sq(&self.coeffs[i]), i));
             }
             // Lowest tier first, then smallest norm first: partition so the
             // first `kept − cap` entries are the ones to fold.
