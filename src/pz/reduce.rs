@@ -35,6 +35,22 @@ impl Default for ReduceOptions {
 impl<const N: usize> Pz<N> {
     /// A PZ with fewer monomials that contains `self`.
     pub fn reduce(&self, opts: &ReduceOptions) -> Pz<N> {
+        match self.fold_mask(opts) {
+            Some(mask) => self.fold(&mask),
+            None => self.clone(),
+        }
+    }
+
+    /// [`Pz::reduce`] taking ownership (no copy when nothing is folded).
+    pub fn reduce_into(self, opts: &ReduceOptions) -> Pz<N> {
+        match self.fold_mask(opts) {
+            Some(mask) => self.fold(&mask),
+            None => self,
+        }
+    }
+
+    /// Which monomials [`Pz::reduce`] folds (`None`: none).
+    fn fold_mask(&self, opts: &ReduceOptions) -> Option<Vec<bool>> {
         let n = self.len();
         let w = self.words();
         let check_degree = opts.max_degree < super::MAX_DEGREE;
@@ -83,10 +99,7 @@ impl<const N: usize> Pz<N> {
                 fold[i] = true;
             }
         }
-        if !fold.iter().any(|&f| f) {
-            return self.clone();
-        }
-        self.fold(&fold)
+        fold.iter().any(|&f| f).then_some(fold)
     }
 
     /// Fold exactly the monomials with `which[i] == true` into the remainder.

@@ -20,7 +20,7 @@ pub struct Pzs {
 impl Pzs {
     fn r<const N: usize>(&self, p: Pz<N>) -> Pz<N> {
         match &self.reduce {
-            Some(o) => p.reduce(o),
+            Some(o) => p.reduce_into(o),
             None => p,
         }
     }
