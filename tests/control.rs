@@ -4,30 +4,16 @@
 
 mod common;
 
-use common::{rng, Tally};
+use common::{c_norm, rng, sample_true, Tally};
 use rand::Rng;
 use rayon::prelude::*;
 use waitr::control::{Gains, RobustController, TrackingBounds};
-use waitr::dynamics::{certify_eigen_bounds, crba, eigen_bounds_cached, rnea, CacheStatus, EigenBoundOptions, RneaInput};
+use waitr::dynamics::{certify_eigen_bounds, crba, eigen_bounds_cached, CacheStatus, EigenBoundOptions};
 use waitr::model::{builtin, Inertial, Model};
 use waitr::sim::simulate_chain;
 use waitr::spatial::Float;
 use waitr::trajectory::{DesiredState, Plan, PlanSettings};
 
-/// Physically consistent parameters in the box: each body's mass and inertia
-/// scaled by factors in [1 − δ, 1 + δ] (vertices or random), COM nominal.
-fn sample_true(model: &Model, r: &mut impl Rng, vertex: bool) -> Vec<Inertial> {
-    model
-        .bodies_nominal()
-        .zip(model.bodies_box())
-        .map(|(nom, b)| {
-            let dm = b.mass.hi() / nom.mass - 1.0;
-            let f = |r: &mut dyn rand::RngCore| if vertex { if r.gen_bool(0.5) { 1.0 - dm } else { 1.0 + dm } } else { r.gen_range(1.0 - dm..=1.0 + dm) };
-            let (fm, fi) = (f(r) * 0.999_999, f(r) * 0.999_999);
-            Inertial { mass: nom.mass * fm, com: nom.com, inertia: nom.inertia.map(|row| row.map(|x| x * fi)) }
-        })
-        .collect()
-}
 
 fn eig_range(m: &[Vec<f64>]) -> (f64, f64) {
     let a = faer::Mat::<f64>::from_fn(m.len(), m.len(), |i, j| m[i][j]);
@@ -147,18 +133,6 @@ fn control_tracking_bounds_defaults() {
     assert!(TrackingBounds::new(Gains::default(), 9.0, 8.0).is_err());
 }
 
-/// `‖C(q, q̇)‖_F` at the given parameters, from the passivity RNEA.
-fn c_norm(model: &Model, p: &[waitr::model::BodyParams<Float>], q: &[f64], qd: &[f64]) -> f64 {
-    let n = q.len();
-    let mut s = 0.0;
-    for i in 0..n {
-        let mut e = vec![0.0; n];
-        e[i] = 1.0;
-        let col = rnea(&Float, model, p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false }).tau;
-        s += col.iter().map(|x| x * x).sum::<f64>();
-    }
-    s.sqrt()
-}
 
 #[test]
 fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {

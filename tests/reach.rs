@@ -6,13 +6,13 @@
 
 mod common;
 
-use common::{rng, Tally};
+use common::{c_norm, rng, sample_true, Tally};
 use rand::Rng;
 use waitr::constraints::ContactConstraint;
 use waitr::control::{Gains, RobustController, TrackingBounds};
 use waitr::dynamics::{eigen_bounds_cached, forward_dynamics, object_wrench, EigenBoundOptions, RneaInput};
 use waitr::interval::Interval;
-use waitr::model::{builtin, BodyParams, Inertial, Model};
+use waitr::model::{builtin, Model};
 use waitr::reach::{reach_iteration, ReachSet, ReachSettings};
 use waitr::spatial::Float;
 use waitr::trajectory::{DesiredState, Plan};
@@ -22,18 +22,6 @@ fn bounds(model: &Model) -> TrackingBounds {
     TrackingBounds::new(Gains::default(), b.sigma_m, b.sigma_max).unwrap()
 }
 
-fn sample_true(model: &Model, r: &mut impl Rng, vertex: bool) -> Vec<Inertial> {
-    model
-        .bodies_nominal()
-        .zip(model.bodies_box())
-        .map(|(nom, b)| {
-            let d = b.mass.hi() / nom.mass - 1.0;
-            let f = |r: &mut dyn rand::RngCore| if vertex { if r.gen_bool(0.5) { 1.0 - d } else { 1.0 + d } } else { r.gen_range(1.0 - d..=1.0 + d) } * 0.999_999;
-            let (fm, fi) = (f(r), f(r));
-            Inertial { mass: nom.mass * fm, com: nom.com, inertia: nom.inertia.map(|row| row.map(|x| x * fi)) }
-        })
-        .collect()
-}
 
 /// A point of the ball of radius `b` in R^n: on its surface (`surface`) or inside.
 fn ball(r: &mut impl Rng, n: usize, b: f64, surface: bool) -> Vec<f64> {
@@ -169,17 +157,6 @@ fn reach_wrench_contains_sampled_wrenches() {
     tally.finish(10_000);
 }
 
-fn c_norm(model: &Model, p: &[BodyParams<Float>], q: &[f64], qd: &[f64]) -> f64 {
-    let n = q.len();
-    (0..n)
-        .map(|i| {
-            let mut e = vec![0.0; n];
-            e[i] = 1.0;
-            waitr::dynamics::rnea(&Float, model, p, &RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false }).tau.iter().map(|x| x * x).sum::<f64>()
-        })
-        .sum::<f64>()
-        .sqrt()
-}
 
 #[test]
 fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {

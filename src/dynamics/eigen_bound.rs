@@ -136,6 +136,25 @@ pub fn interval_cholesky_succeeds(a: &[Vec<Interval>]) -> bool {
     true
 }
 
+/// `a − σI` (`min = true`) or `σI − a`, in interval arithmetic.
+fn shift(a: &[Vec<Interval>], s: f64, min: bool) -> Vec<Vec<Interval>> {
+    let sigma = Interval::point(s);
+    a.iter()
+        .enumerate()
+        .map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(|(j, &x)| match (i == j, min) {
+                    (true, true) => x - sigma,
+                    (true, false) => sigma - x,
+                    (false, true) => x,
+                    (false, false) => -x,
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Certified `σ ≤ λ_min(c)` (`min = true`) or `τ ≥ λ_max(c)` for the symmetric
 /// float matrix `c`, from an eigen-solver guess verified by interval Cholesky;
 /// falls back to Gershgorin's bound (always valid) if verification fails.
@@ -144,21 +163,8 @@ fn certified_extreme(c: &[Vec<f64>], guess: f64, min: bool) -> f64 {
     let scale = guess.abs().max(1e-300);
     for rel in [1e-12, 1e-9, 1e-6, 1e-3] {
         let s = if min { guess - rel * scale } else { guess + rel * scale };
-        let shifted: Vec<Vec<Interval>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        let x = Interval::point(c[i][j]);
-                        match (i == j, min) {
-                            (true, true) => x - Interval::point(s),
-                            (true, false) => Interval::point(s) - x,
-                            (false, true) => x,
-                            (false, false) => -x,
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
+        let point: Vec<Vec<Interval>> = c.iter().map(|row| row.iter().map(|&x| Interval::point(x)).collect()).collect();
+        let shifted = shift(&point, s, min);
         if interval_cholesky_succeeds(&shifted) {
             return s;
         }
@@ -177,26 +183,8 @@ fn certified_extreme(c: &[Vec<f64>], guess: f64, min: bool) -> f64 {
 /// smallest `τ` proving `τI − [M]` positive definite. Starts from the Weyl
 /// bound `λ(M_c) ∓ ‖R‖_∞`, which is always valid, and improves on it.
 fn cholesky_bound(m: &[Vec<Interval>], c: &[Vec<f64>], r_inf: f64, guess: f64, min: bool) -> f64 {
-    let n = m.len();
     let weyl = if min { sub_down(certified_extreme(c, guess, true), r_inf) } else { add_up(certified_extreme(c, guess, false), r_inf) };
-    let proves = |s: f64| {
-        let a: Vec<Vec<Interval>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        let x = m[i][j];
-                        match (i == j, min) {
-                            (true, true) => x - Interval::point(s),
-                            (true, false) => Interval::point(s) - x,
-                            (false, true) => x,
-                            (false, false) => -x,
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        interval_cholesky_succeeds(&a)
-    };
+    let proves = |s: f64| interval_cholesky_succeeds(&shift(m, s, min));
     // Bisection between the valid Weyl bound and the midpoint's eigenvalue.
     let (mut ok, mut bad) = (weyl, guess);
     if (min && ok >= bad) || (!min && ok <= bad) {

@@ -239,3 +239,34 @@ pub fn run_cases(cases: u32, f: impl Fn(&mut ChaCha8Rng) -> Result<(), String>) 
         })
         .unwrap();
 }
+
+/// Physically consistent true parameters in the model's box: each body's mass
+/// and inertia scaled by factors in `[1 − δ, 1 + δ]` (box vertices or inside,
+/// shrunk by 1e-6 so rounding cannot leave the box), COM nominal.
+pub fn sample_true(model: &waitr::model::Model, r: &mut impl Rng, vertex: bool) -> Vec<waitr::model::Inertial> {
+    model
+        .bodies_nominal()
+        .zip(model.bodies_box())
+        .map(|(nom, b)| {
+            let d = b.mass.hi() / nom.mass - 1.0;
+            let f = |r: &mut dyn rand::RngCore| if vertex { if r.gen_bool(0.5) { 1.0 - d } else { 1.0 + d } } else { r.gen_range(1.0 - d..=1.0 + d) } * 0.999_999;
+            let (fm, fi) = (f(r), f(r));
+            waitr::model::Inertial { mass: nom.mass * fm, com: nom.com, inertia: nom.inertia.map(|row| row.map(|x| x * fi)) }
+        })
+        .collect()
+}
+
+/// `‖C(q, q̇)‖_F` at the given parameters, from the passivity RNEA
+/// (column `i`: `q̇_a = e_i`, `q̈_a = 0`, no gravity; the model has no damping).
+pub fn c_norm(model: &waitr::model::Model, p: &[waitr::model::BodyParams<waitr::spatial::Float>], q: &[f64], qd: &[f64]) -> f64 {
+    let n = q.len();
+    (0..n)
+        .map(|i| {
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            let input = waitr::dynamics::RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false };
+            waitr::dynamics::rnea(&waitr::spatial::Float, model, p, &input).tau.iter().map(|x| x * x).sum::<f64>()
+        })
+        .sum::<f64>()
+        .sqrt()
+}
