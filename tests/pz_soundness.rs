@@ -790,3 +790,12 @@ fn pz_product_with_cutoff_contains_exact_product() {
     });
     tally.finish(MIN);
 }
+
+#[test]
+fn pz_product_mat_t_vec_contains_exact_product() {
+    let gen = GenOpts { max_monomials: 6, ..GenOpts::default() };
+    binary_suite::<9, 3, 3>("pz_product_mat_t_vec", gen, |m, v| product::<9, 3, 3, MatTVec>(m, v), |m, v| {
+        let t: [Dy; 9] = std::array::from_fn(|k| m[(k % 3) * 3 + k / 3].clone());
+        exact_matvec(&t, v)
+    });
+}

@@ -62,23 +62,27 @@ fn to_parent<A: Algebra>(alg: &A, origin: &Mat3, rot: Option<&A::M>, v: &A::V) -
 /// every body (forward pass).
 struct Forward<A: Algebra> {
     rots: Vec<Option<A::M>>,
-    forces: Vec<(A::V, A::V)>,
+    /// Per body, `None` where not requested.
+    forces: Vec<Option<(A::V, A::V)>>,
 }
 
 #[track_caller]
-fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> Forward<A> {
+/// `all_forces = false` computes the Newton–Euler force and moment of the
+/// last body only (the object), which is all [`object_wrench`] needs.
+fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>, all_forces: bool) -> Forward<A> {
     let n = model.dof();
     let bodies = n + model.has_object() as usize;
     assert!(input.q.len() == n && input.qd.len() == n && input.qdd.len() == n, "rnea: joint vectors must have {n} entries");
     assert!(input.qd_aux.is_none_or(|v| v.len() == n), "rnea: q̇_a must have {n} entries");
     assert_eq!(params.len(), bodies, "rnea: one parameter set per body");
     let qd_aux = input.qd_aux.unwrap_or(input.qd);
+    let same_aux = input.qd_aux.is_none();
 
     let zero = alg.v_const([0.0; 3]);
     let g = if input.gravity { model.gravity } else { [0.0; 3] };
     let mut prev = Motion::<A> { omega: zero.clone(), omega_aux: zero.clone(), omega_dot: zero, accel: alg.v_const(g) };
     let mut rots: Vec<Option<A::M>> = Vec::with_capacity(bodies);
-    let mut forces: Vec<(A::V, A::V)> = Vec::with_capacity(bodies);
+    let mut forces: Vec<Option<(A::V, A::V)>> = Vec::with_capacity(bodies);
 
     // Per body: its joint's constant origin (R, p), the rotation (None for
     // the fixed object joint), the axis and the joint rates.
@@ -99,27 +103,30 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], in
         );
         let accel = to_child(alg, origin, rot.as_ref(), &parent_lin);
         let w_in = to_child(alg, origin, rot.as_ref(), &prev.omega);
-        let wa_in = to_child(alg, origin, rot.as_ref(), &prev.omega_aux);
+        // Without auxiliary signals ω_a = ω: the same value, computed once.
+        let wa_in = if same_aux { w_in.clone() } else { to_child(alg, origin, rot.as_ref(), &prev.omega_aux) };
         let wd_in = to_child(alg, origin, rot.as_ref(), &prev.omega_dot);
         let (omega, omega_aux, omega_dot) = match axis {
             Some(z) => {
                 let qd_z = alg.s_times_const_v(&input.qd[b], z);
-                (
-                    alg.v_add(&w_in, &qd_z),
-                    alg.v_add(&wa_in, &alg.s_times_const_v(&qd_aux[b], z)),
-                    alg.v_add(&alg.v_add(&wd_in, &alg.cross(&wa_in, &qd_z)), &alg.s_times_const_v(&input.qdd[b], z)),
-                )
+                let omega = alg.v_add(&w_in, &qd_z);
+                let omega_aux = if same_aux { omega.clone() } else { alg.v_add(&wa_in, &alg.s_times_const_v(&qd_aux[b], z)) };
+                (omega, omega_aux, alg.v_add(&alg.v_add(&wd_in, &alg.cross(&wa_in, &qd_z)), &alg.s_times_const_v(&input.qdd[b], z)))
             }
             None => (w_in, wa_in, wd_in),
         };
         let par = &params[b];
-        let accel_com = alg.v_add(
-            &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
-            &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
-        );
-        let force = alg.v_scale(&par.mass, &accel_com);
-        let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
-        forces.push((force, moment));
+        if all_forces || b + 1 == bodies {
+            let accel_com = alg.v_add(
+                &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
+                &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
+            );
+            let force = alg.v_scale(&par.mass, &accel_com);
+            let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
+            forces.push(Some((force, moment)));
+        } else {
+            forces.push(None);
+        }
         rots.push(rot);
         prev = Motion { omega, omega_aux, omega_dot, accel };
     }
@@ -136,7 +143,7 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], in
 pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
     let n = model.dof();
     let bodies = n + model.has_object() as usize;
-    let Forward { rots, forces } = forward_pass(alg, model, params, input);
+    let Forward { rots, forces } = forward_pass(alg, model, params, input, true);
     // Backward pass.
     let mut tau = vec![alg.s_const(0.0); n];
     let mut f_child: Option<A::V> = None;
@@ -144,7 +151,7 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
     let mut contact = None;
     for b in (0..bodies).rev() {
         let par = &params[b];
-        let (ff, nn) = &forces[b];
+        let (ff, nn) = forces[b].as_ref().expect("all forces computed");
         let mut f = ff.clone();
         let mut m = alg.v_add(&alg.cross(&par.com, ff), nn);
         if let (Some(fc), Some(nc)) = (&f_child, &n_child) {
@@ -188,8 +195,8 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
 #[track_caller]
 pub fn object_wrench<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> (A::V, A::V) {
     assert!(model.has_object(), "object_wrench: the model has no object");
-    let Forward { forces, .. } = forward_pass(alg, model, params, input);
-    let (f, nn) = forces.last().expect("object body");
+    let Forward { forces, .. } = forward_pass(alg, model, params, input, false);
+    let (f, nn) = forces.last().and_then(|x| x.as_ref()).expect("object body");
     let c = &params.last().expect("object parameters").com;
     (f.clone(), alg.v_add(&alg.cross(c, f), nn))
 }

@@ -61,6 +61,19 @@ impl Bilinear<9, 3, 3> for MatVec {
     }
 }
 
+/// Transposed matrix × vector: `out_i = Σ_k m_ki v_k`.
+pub struct MatTVec;
+impl Bilinear<9, 3, 3> for MatTVec {
+    const TERMS: usize = 3;
+    #[inline]
+    fn apply(m: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|i| m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2])
+    }
+    fn apply_abs_up(m: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|i| add_up(add_up(mul_up(m[i], v[0]), mul_up(m[3 + i], v[1])), mul_up(m[6 + i], v[2])))
+    }
+}
+
 /// Matrix × matrix.
 pub struct MatMat;
 impl Bilinear<9, 9, 9> for MatMat {

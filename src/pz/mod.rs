@@ -17,7 +17,7 @@ mod reduce;
 mod taylor;
 mod rotation;
 
-pub use coeff::{Bilinear, Cross, Dot, MatMat, MatVec, ScalarLeft};
+pub use coeff::{Bilinear, Cross, Dot, MatMat, MatTVec, MatVec, ScalarLeft};
 pub use exponent::MAX_DEGREE;
 pub use indet::{IndetId, IndetKind, IndetRegistry};
 pub use product::{product, product_with_cutoff};

@@ -3,7 +3,7 @@
 
 use super::{Algebra, Mat3, Vec3};
 use crate::interval::{IMat3, IVec3, Interval};
-use crate::pz::{product_with_cutoff, Cross, Dot, IndetId, IndetKind, IntervalAs, MatVec, Pz, ReduceOptions, RemainderAs, ScalarLeft, TaylorOptions};
+use crate::pz::{product_with_cutoff, Cross, Dot, IndetId, IndetKind, IntervalAs, MatTVec, MatVec, Pz, ReduceOptions, RemainderAs, ScalarLeft, TaylorOptions};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Pzs {
@@ -84,7 +84,7 @@ impl Algebra for Pzs {
         self.r(product_with_cutoff::<9, 3, 3, MatVec>(m, v, self.cutoff))
     }
     fn mt_vec(&self, m: &Pz<9>, v: &Pz<3>) -> Pz<3> {
-        self.r(product_with_cutoff::<9, 3, 3, MatVec>(&m.transpose(), v, self.cutoff))
+        self.r(product_with_cutoff::<9, 3, 3, MatTVec>(m, v, self.cutoff))
     }
     fn const_m_vec(&self, c: &Mat3, v: &Pz<3>) -> Pz<3> {
         self.r(Pz::constant(flat(c)).mul_vec(v))
