@@ -2,8 +2,10 @@
 //! reachable sets; each evaluates cheaply (value and gradient) for the
 //! optimiser and soundly (interval arithmetic) for the certificate.
 
+pub mod collision;
 pub mod contact;
 pub mod limits;
 
+pub use collision::{BoxObstacle, CollisionConstraint};
 pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

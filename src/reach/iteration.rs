@@ -39,6 +39,9 @@ pub struct ReachSettings {
     pub tracking: bool,
     /// Also compute the nominal input enclosure (for torque limits).
     pub input: bool,
+    /// Also compute the forward occupancy of every collision box, keeping at
+    /// most this many generators per box (0: skip).
+    pub occupancy_generators: usize,
 }
 
 impl ReachSettings {
@@ -50,6 +53,7 @@ impl ReachSettings {
             cutoff: 1e-5,
             tracking: true,
             input: true,
+            occupancy_generators: 12,
         }
     }
 }
@@ -71,6 +75,8 @@ pub struct IntervalReach {
     pub c_norm: f64,
     /// Bound on `|q̈_j − q̈_d,j|` used.
     pub accel_dev: f64,
+    /// Swept volume of every collision box (empty if not requested).
+    pub occupancy: Vec<super::Occupancy>,
     /// Joint-state enclosures (with tracking error).
     pub q: Vec<Pz<1>>,
     pub qd: Vec<Pz<1>>,
@@ -152,7 +158,8 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     // rounding of λ r/‖r‖ as well.
     let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
     let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
-    IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, q, qd }
+    let occupancy = if s.occupancy_generators > 0 { super::occupancy(model, &alg, &q, i, s.occupancy_generators) } else { Vec::new() };
+    IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
 }
 
 /// The reachable sets of one planning iteration from the desired state `start`.

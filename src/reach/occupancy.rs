@@ -1,0 +1,166 @@
+//! Forward occupancy (MATH §7, ARMOUR): every collision box of the arm, the
+//! tray and the object, swept over time interval `T_i` for all plans, as a
+//! zonotope whose centre is a polynomial in `k` and whose generators do not
+//! depend on `k`.
+//!
+//! Frame poses come from PZ forward kinematics of the joint-state enclosures
+//! (tracking error included). A box `c_b + H y` (`y ∈ [−1, 1]³`) in a frame
+//! with pose `(p, R)` occupies `p + R c_b + R H y`. The `k`-only part of
+//! `p + R c_b` is the centre `P(k)`; each of its other monomials `g x^α`
+//! becomes a generator `g` (`|x^α| ≤ 1`, and a monomial mixing `k` with other
+//! indeterminates is covered the same way), its remainder three axis
+//! generators; each column `R_c h_c y_c` contributes `h_c` times the centre
+//! and every coefficient of the column (treating every indeterminate of `R`
+//! as free, so the generators are `k`-independent) and its remainder.
+//! Finally generators beyond `max_generators` are boxed (sum of absolute
+//! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
+
+use crate::constraints::KPoly;
+use crate::interval::round::add_up;
+use crate::model::Model;
+use crate::pz::Pz;
+use crate::spatial::{Mat3, Vec3, IDENTITY};
+
+/// The swept volume of one collision box over one interval.
+#[derive(Clone, Debug)]
+pub struct Occupancy {
+    pub link: String,
+    pub interval: usize,
+    /// Centre as a polynomial in `k`, per coordinate (base frame).
+    pub center: [KPoly; 3],
+    /// Generators, independent of `k`.
+    pub generators: Vec<Vec3>,
+}
+
+impl Occupancy {
+    /// Centre at `k` (floating point).
+    pub fn center_at(&self, k: &[f64]) -> Vec3 {
+        std::array::from_fn(|c| self.center[c].eval(k))
+    }
+}
+
+fn flat(m: &Mat3) -> [f64; 9] {
+    std::array::from_fn(|i| m[i / 3][i % 3])
+}
+
+/// Split a 3-vector PZ into its `k`-only polynomial centre and `k`-free generators.
+fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
+    let mut centre: [KPoly; 3] = std::array::from_fn(|c| KPoly { constant: p.center()[c], terms: Vec::new() });
+    for i in 0..p.len() {
+        let mono = p.monomial(i);
+        let g = p.coeff(i);
+        if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
+            let m: Vec<(usize, u8)> = mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect();
+            for c in 0..3 {
+                if g[c] != 0.0 {
+                    centre[c].terms.push((m.clone(), g[c]));
+                }
+            }
+        } else {
+            gens.push(g);
+        }
+    }
+    let r = p.remainder();
+    for c in 0..3 {
+        if r[c] > 0.0 {
+            let mut e = [0.0; 3];
+            e[c] = r[c];
+            gens.push(e);
+        }
+    }
+    centre
+}
+
+/// Keep the `max` largest generators, box the rest (exact upper sums per axis).
+fn box_excess(mut gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
+    if gens.len() <= max {
+        return gens;
+    }
+    let keep = max.saturating_sub(3);
+    gens.sort_by(|a, b| (b[0].abs() + b[1].abs() + b[2].abs()).total_cmp(&(a[0].abs() + a[1].abs() + a[2].abs())));
+    let mut boxed = [0.0f64; 3];
+    for g in &gens[keep..] {
+        for c in 0..3 {
+            boxed[c] = add_up(boxed[c], g[c].abs());
+        }
+    }
+    gens.truncate(keep);
+    for c in 0..3 {
+        let mut e = [0.0; 3];
+        e[c] = boxed[c];
+        gens.push(e);
+    }
+    gens
+}
+
+/// Occupancy of every collision box over one interval, from its joint-state
+/// enclosures `q` (tracking error included).
+pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, q: &[Pz<1>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
+    use crate::spatial::Algebra;
+    let n = model.dof();
+    // Poses of the base and of each body's frame.
+    let mut poses: Vec<(String, Pz<3>, Pz<9>)> = vec![(model.base_link.clone(), Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
+    let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
+    for (j, joint) in model.joints.iter().enumerate() {
+        p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
+        let rj = alg.rotation(joint.axis, &q[j], j);
+        r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rj);
+        if let Some(o) = &alg.reduce {
+            p = p.reduce(o);
+            r = r.reduce(o);
+        }
+        poses.push((joint.body_name.clone(), p.clone(), r.clone()));
+    }
+    if let Some(o) = &model.object {
+        let po = p.add(&r.mul_vec(&Pz::constant(o.translation)));
+        let ro = r.mul_mat(&Pz::constant(flat(&o.rotation)));
+        poses.push((o.link_name.clone(), po, ro));
+    }
+    let mut out = Vec::new();
+    for b in &model.collision_boxes {
+        // The box's link is a body frame, or a fixed child merged into one:
+        // only body frames are supported here (the built-in model's boxes are).
+        let Some((_, pb, rb)) = poses.iter().find(|(name, _, _)| *name == b.link) else { continue };
+        let mut gens = Vec::new();
+        let centre = split(&pb.add(&rb.mul_vec(&Pz::constant(b.center))), n, &mut gens);
+        for c in 0..3 {
+            let h = b.half_extents[c];
+            if h == 0.0 {
+                continue;
+            }
+            // Column c of R: entries (0,c), (1,c), (2,c).
+            let col_c = [rb.center()[c], rb.center()[3 + c], rb.center()[6 + c]];
+            gens.push(col_c.map(|x| h * x));
+            for i in 0..rb.len() {
+                let g = rb.coeff(i);
+                gens.push([g[c], g[3 + c], g[6 + c]].map(|x| h * x));
+            }
+            let rem = rb.remainder();
+            for (row, rr) in [rem[c], rem[3 + c], rem[6 + c]].iter().enumerate() {
+                if *rr > 0.0 {
+                    let mut e = [0.0; 3];
+                    e[row] = h * rr;
+                    gens.push(e);
+                }
+            }
+        }
+        // The products h·x were rounded (error ≤ 2u|fl(h x)| per entry): an
+        // axis box of the summed errors covers them (a perturbed generator
+        // alone would not contain the exact one).
+        let mut err = [0.0f64; 3];
+        for g in &gens {
+            for c in 0..3 {
+                err[c] = add_up(err[c], crate::interval::round::mul_up(2.0 * crate::interval::round::UNIT_ROUNDOFF, g[c].abs()));
+            }
+        }
+        for c in 0..3 {
+            if err[c] > 0.0 {
+                let mut e = [0.0; 3];
+                e[c] = err[c];
+                gens.push(e);
+            }
+        }
+        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators) });
+    }
+    out
+}

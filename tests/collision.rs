@@ -1,0 +1,186 @@
+//! Forward occupancy and collision constraints: sampled plans, times and
+//! tracking errors; every point of every collision box at the sampled
+//! configuration lies in its occupancy zonotope, and a constraint that says
+//! "free" is never contradicted by an exact box–box separating-axis test.
+
+mod common;
+
+use common::{rng, Tally};
+use rand::Rng;
+use waitr::constraints::{BoxObstacle, CollisionConstraint};
+use waitr::control::{Gains, TrackingBounds};
+use waitr::model::{builtin, Model};
+use waitr::reach::{reach_iteration, ReachSettings};
+use waitr::spatial::{mat_mul, mat_vec, rot_axis_angle, Mat3, Vec3, IDENTITY};
+use waitr::trajectory::{DesiredState, Plan};
+
+/// Float pose (p, R) of every body frame and the object, by name.
+fn poses(model: &Model, q: &[f64]) -> Vec<(String, Vec3, Mat3)> {
+    let mut out = vec![(model.base_link.clone(), [0.0; 3], IDENTITY)];
+    let (mut p, mut r) = ([0.0; 3], IDENTITY);
+    for (j, joint) in model.joints.iter().enumerate() {
+        let t = mat_vec(&r, &joint.origin_translation);
+        p = [p[0] + t[0], p[1] + t[1], p[2] + t[2]];
+        let (s, c) = q[j].sin_cos();
+        r = mat_mul(&mat_mul(&r, &joint.origin_rotation), &rot_axis_angle(joint.axis, s, c));
+        out.push((joint.body_name.clone(), p, r));
+    }
+    if let Some(o) = &model.object {
+        let t = mat_vec(&r, &o.translation);
+        out.push((o.link_name.clone(), [p[0] + t[0], p[1] + t[1], p[2] + t[2]], mat_mul(&r, &o.rotation)));
+    }
+    out
+}
+
+fn ball(r: &mut impl Rng, n: usize, b: f64) -> Vec<f64> {
+    let v: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+    let s = r.gen_range(0.0..=1.0f64).powf(1.0 / n as f64);
+    v.iter().map(|x| x / norm * b * s * 0.999_999).collect()
+}
+
+fn dot(a: &Vec3, b: &Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// Do two oriented boxes (centre, axes scaled by half-extents) intersect?
+/// Separating-axis test over the 15 candidate axes.
+fn boxes_intersect(ca: &Vec3, ga: &[Vec3; 3], cb: &Vec3, gb: &[Vec3; 3]) -> bool {
+    let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
+    let mut axes: Vec<Vec3> = ga.iter().chain(gb.iter()).copied().collect();
+    for a in ga {
+        for b in gb {
+            axes.push(cross(a, b));
+        }
+    }
+    for ax in axes {
+        if dot(&ax, &ax) < 1e-24 {
+            continue;
+        }
+        let ra: f64 = ga.iter().map(|g| dot(&ax, g).abs()).sum();
+        let rb: f64 = gb.iter().map(|g| dot(&ax, g).abs()).sum();
+        if dot(&ax, &d).abs() > (ra + rb) * (1.0 + 1e-12) + 1e-12 {
+            return false;
+        }
+    }
+    true
+}
+
+#[test]
+fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
+    let model = builtin();
+    let (eig, _) = waitr::dynamics::eigen_bounds_cached(&model, None, &Default::default()).unwrap();
+    let tb = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).unwrap();
+    let points = Tally::new("occupancy");
+    let frees = Tally::new("collision_free");
+    let mut r = rng(61);
+    let mut free_claims = 0;
+    for _ in 0..3 {
+        let start = DesiredState {
+            q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.0..0.5), r.gen_range(-1.0..1.0), r.gen_range(-2.0..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
+            qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
+            qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
+        };
+        let mut s = ReachSettings::for_model(&model);
+        s.plan.n_t = 16;
+        s.input = false;
+        let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+        // Obstacles scattered around the arm's reach.
+        let obstacles: Vec<BoxObstacle> = (0..12)
+            .map(|_| BoxObstacle::axis_aligned([r.gen_range(-0.8..0.8), r.gen_range(-0.8..0.8), r.gen_range(0.0..1.3)], [r.gen_range(0.01..0.15), r.gen_range(0.01..0.15), r.gen_range(0.01..0.15)]))
+            .collect();
+        let cons: Vec<Vec<CollisionConstraint>> = reach.intervals.iter().map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().map(move |ob| CollisionConstraint::new(o, ob))).collect()).collect();
+        for _ in 0..200 {
+            let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.25) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
+            let plan = Plan::new(start.clone(), k.clone(), &s.plan);
+            let i = r.gen_range(0..s.plan.n_t);
+            let iv = &reach.intervals[i];
+            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
+            let (qd_, _, _) = plan.eval(t);
+            let e = ball(&mut r, 7, tb.eps_p);
+            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let ps = poses(&model, &q);
+            for occ in &iv.occupancy {
+                let b = model.collision_boxes.iter().find(|b| b.link == occ.link).unwrap();
+                let (_, p, rot) = ps.iter().find(|(n, _, _)| *n == occ.link).unwrap();
+                let c = occ.center_at(&k);
+                // Necessary condition of membership in c + G y along directions:
+                // generator-pair normals and random ones.
+                let mut dirs: Vec<Vec3> = (0..20).map(|_| [r.gen_range(-1.0..1.0), r.gen_range(-1.0..1.0), r.gen_range(-1.0..1.0)]).collect();
+                dirs.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+                for a in 0..occ.generators.len().min(6) {
+                    for bb in a + 1..occ.generators.len().min(6) {
+                        dirs.push(cross(&occ.generators[a], &occ.generators[bb]));
+                    }
+                }
+                for _ in 0..6 {
+                    let y: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.5) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) });
+                    let local: Vec3 = std::array::from_fn(|c| b.center[c] + b.half_extents[c] * y[c]);
+                    let w = mat_vec(rot, &local);
+                    let x = [p[0] + w[0], p[1] + w[1], p[2] + w[2]];
+                    let inside = dirs.iter().all(|n| {
+                        let reach: f64 = occ.generators.iter().map(|g| dot(n, g).abs()).sum();
+                        dot(n, &[x[0] - c[0], x[1] - c[1], x[2] - c[2]]).abs() <= reach * (1.0 + 1e-9) + 1e-9
+                    });
+                    assert!(points.check(inside), "a point of {}'s box escaped its occupancy in interval {i}", occ.link);
+                }
+            }
+            for con in &cons[i] {
+                if con.proves_free(&k) {
+                    free_claims += 1;
+                    let b = model.collision_boxes.iter().find(|b| b.link == con.link).unwrap();
+                    let (_, p, rot) = ps.iter().find(|(n, _, _)| *n == con.link).unwrap();
+                    let wc = mat_vec(rot, &b.center);
+                    let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
+                    let ga: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|rr| rot[rr][c] * b.half_extents[c]));
+                    let ob = obstacles.iter().find(|o| o.center == con.obstacle_center).unwrap();
+                    let gb: [Vec3; 3] = ob.generators().try_into().unwrap();
+                    assert!(frees.check(!boxes_intersect(&ca, &ga, &ob.center, &gb)), "{} said free but intersects an obstacle", con.link);
+                }
+            }
+        }
+    }
+    points.finish(10_000);
+    frees.finish(10_000);
+    assert!(free_claims > 0);
+}
+
+#[test]
+fn collision_gradient_matches_finite_differences_where_smooth() {
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut s = ReachSettings::for_model(&model);
+    s.plan.n_t = 4;
+    s.input = false;
+    let start = DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let ob = BoxObstacle::axis_aligned([0.3, 0.2, 0.6], [0.05, 0.05, 0.05]);
+    let mut r = rng(3);
+    let mut checked = 0;
+    for iv in &reach.intervals {
+        for occ in &iv.occupancy {
+            let c = CollisionConstraint::new(occ, &ob);
+            let k: Vec<f64> = (0..7).map(|_| r.gen_range(-0.9..0.9)).collect();
+            let mut g = vec![0.0; 7];
+            let v = c.eval(&k, &mut g);
+            for j in 0..7 {
+                let h = 1e-7;
+                let (mut kp, mut km) = (k.clone(), k.clone());
+                kp[j] += h;
+                km[j] -= h;
+                let mut tmp = vec![0.0; 7];
+                let (vp, vm) = (c.eval(&kp, &mut tmp), c.eval(&km, &mut tmp));
+                // The max switches facets at kinks; check only where smooth.
+                if ((vp - v) - (v - vm)).abs() < 1e-9 {
+                    assert!(((vp - vm) / (2.0 * h) - g[j]).abs() < 1e-5, "collision gradient");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "checked {checked}");
+}
