@@ -8,6 +8,41 @@ use waitr::model::builtin;
 use waitr::reach::{reach_iteration, ReachSettings};
 use waitr::trajectory::DesiredState;
 
+fn collision(c: &mut Criterion) {
+    use waitr::constraints::{BoxObstacle, CollisionConstraint};
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let start = DesiredState { q: vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0], qd: vec![0.2; 7], qdd: vec![0.3; 7] };
+    let mut with_occ = ReachSettings::for_model(&model);
+    with_occ.input = false;
+    let mut without = with_occ.clone();
+    without.occupancy_generators = 0;
+    c.bench_function("reach: wrench only (no occupancy), 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &without, &tb).unwrap()));
+    c.bench_function("reach: wrench + occupancy of 11 boxes, 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &with_occ, &tb).unwrap()));
+    let r = reach_iteration(&model, &start, &with_occ, &tb).unwrap();
+    // 10 obstacles close to the arm: 0.15 m beside the swept boxes' centres.
+    let centres: Vec<[f64; 3]> = r.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
+    let obstacles: Vec<BoxObstacle> = (0..10)
+        .map(|i| {
+            let c = centres[i % centres.len()];
+            let off = [0.15 * (i as f64).cos(), 0.15 * (i as f64).sin(), 0.05];
+            BoxObstacle::axis_aligned([c[0] + off[0], c[1] + off[1], c[2] + off[2]], [0.05, 0.04, 0.03])
+        })
+        .collect();
+    c.bench_function("collision constraints: build for 10 obstacles x 11 boxes x 128 intervals", |b| {
+        b.iter(|| r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).count())
+    });
+    let cons: Vec<CollisionConstraint> = r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).collect();
+    eprintln!("collision constraints kept after pruning: {} of {}", cons.len(), 10 * 11 * 128);
+    let k = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
+    c.bench_function("collision constraints: all kept, value + subgradient at one k", |b| {
+        b.iter(|| {
+            let mut g = vec![0.0; 7];
+            cons.iter().map(|c| c.eval(black_box(&k), &mut g)).fold(f64::MIN, f64::max)
+        })
+    });
+}
+
 fn reach(c: &mut Criterion) {
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
@@ -34,6 +69,6 @@ fn reach(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(10)).warm_up_time(std::time::Duration::from_secs(2));
-    targets = reach
+    targets = reach, collision
 }
 criterion_main!(benches);

@@ -184,3 +184,35 @@ fn collision_gradient_matches_finite_differences_where_smooth() {
     }
     assert!(checked > 100, "checked {checked}");
 }
+
+#[test]
+fn collision_pruning_and_start_overlap() {
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut s = ReachSettings::for_model(&model);
+    s.plan.n_t = 8;
+    s.input = false;
+    let q0 = vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0];
+    let reach = reach_iteration(&model, &DesiredState::at_rest(q0.clone()), &s, &tb).unwrap();
+    // A far obstacle is pruned; one at the object's position is kept, and
+    // overlapping the start is reported.
+    let far = BoxObstacle::axis_aligned([5.0, 5.0, 5.0], [0.1, 0.1, 0.1]);
+    let ps = poses(&model, &q0);
+    let (_, obj, _) = ps.iter().find(|(n, _, _)| *n == "object_link").unwrap();
+    let near = BoxObstacle::axis_aligned(*obj, [0.02, 0.02, 0.02]);
+    let mut kept = 0;
+    for iv in &reach.intervals {
+        for occ in &iv.occupancy {
+            assert!(CollisionConstraint::relevant(occ, &far).is_none(), "far obstacle not pruned");
+            if occ.link == "object_link" {
+                let c = CollisionConstraint::relevant(occ, &near).expect("near obstacle kept");
+                assert!(!c.proves_free(&[0.0; 7]), "an obstacle inside the object cannot be free");
+                kept += 1;
+            }
+        }
+    }
+    assert_eq!(kept, 8);
+    let overlaps = waitr::constraints::obstacles_overlapping(&model, &q0, &[far, near]);
+    assert!(overlaps.iter().any(|(l, i)| l == "object_link" && *i == 1));
+    assert!(!overlaps.iter().any(|(_, i)| *i == 0));
+}

@@ -36,6 +36,56 @@ impl BoxObstacle {
     }
 }
 
+/// Obstacles that intersect a collision box of the model at configuration
+/// `q` (a planning error: no plan from there can be proved safe).
+pub fn obstacles_overlapping(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle]) -> Vec<(String, usize)> {
+    use crate::spatial::{mat_mul, mat_vec, rot_axis_angle, IDENTITY};
+    let mut frames = vec![(model.base_link.clone(), [0.0; 3], IDENTITY)];
+    let (mut p, mut r) = ([0.0; 3], IDENTITY);
+    for (j, joint) in model.joints.iter().enumerate() {
+        let t = mat_vec(&r, &joint.origin_translation);
+        p = [p[0] + t[0], p[1] + t[1], p[2] + t[2]];
+        let (s, c) = q[j].sin_cos();
+        r = mat_mul(&mat_mul(&r, &joint.origin_rotation), &rot_axis_angle(joint.axis, s, c));
+        frames.push((joint.body_name.clone(), p, r));
+    }
+    if let Some(o) = &model.object {
+        let t = mat_vec(&r, &o.translation);
+        frames.push((o.link_name.clone(), [p[0] + t[0], p[1] + t[1], p[2] + t[2]], mat_mul(&r, &o.rotation)));
+    }
+    let mut out = Vec::new();
+    for b in &model.collision_boxes {
+        let Some((_, p, r)) = frames.iter().find(|(n, _, _)| *n == b.link) else { continue };
+        let wc = mat_vec(r, &b.center);
+        let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
+        let ga: Vec<Vec3> = (0..3).map(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c])).collect();
+        for (i, ob) in obstacles.iter().enumerate() {
+            if boxes_may_intersect(&ca, &ga, &ob.center, &ob.generators()) {
+                out.push((b.link.clone(), i));
+            }
+        }
+    }
+    out
+}
+
+/// Separating-axis test of two boxes (centre, scaled axes); `true` unless a
+/// separating axis is found (touching counts as intersecting).
+fn boxes_may_intersect(ca: &Vec3, ga: &[Vec3], cb: &Vec3, gb: &[Vec3]) -> bool {
+    let dot = |a: &Vec3, b: &Vec3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
+    let mut axes: Vec<Vec3> = ga.iter().chain(gb.iter()).copied().collect();
+    for a in ga {
+        for b in gb {
+            axes.push(cross(a, b));
+        }
+    }
+    !axes.iter().filter(|ax| dot(ax, ax) > 1e-24).any(|ax| {
+        let ra: f64 = ga.iter().map(|g| dot(ax, g).abs()).sum();
+        let rb: f64 = gb.iter().map(|g| dot(ax, g).abs()).sum();
+        dot(ax, &d).abs() > ra + rb
+    })
+}
+
 /// One link × obstacle × interval constraint.
 #[derive(Clone, Debug)]
 pub struct CollisionConstraint {
@@ -52,6 +102,22 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 }
 
 impl CollisionConstraint {
+    /// The constraint, or `None` when the occupancy's bounding box over all
+    /// `k` already misses the obstacle's (then every plan is free of it).
+    pub fn relevant(occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
+        let og = obstacle.generators();
+        for c in 0..3 {
+            let occ_r = occ.generators.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
+            let occ_iv = occ.center[c].range() + Interval::centered(0.0, occ_r);
+            let ob_r = og.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
+            let ob_iv = Interval::centered(obstacle.center[c], ob_r);
+            if occ_iv.intersection(ob_iv).is_none() {
+                return None;
+            }
+        }
+        Some(Self::new(occ, obstacle))
+    }
+
     pub fn new(occ: &Occupancy, obstacle: &BoxObstacle) -> Self {
         let mut gens = obstacle.generators();
         gens.extend(occ.generators.iter().copied());

@@ -51,6 +51,12 @@ impl KPoly {
         v
     }
 
+    /// Enclosure of the value over all of `k ∈ [−1, 1]^n` (`|k^α| ≤ 1`).
+    pub fn range(&self) -> Interval {
+        let r = self.terms.iter().fold(0.0, |acc, (_, g)| add_up(acc, g.abs()));
+        Interval::centered(self.constant, r)
+    }
+
     /// Rigorous enclosure of the value at `k` (interval arithmetic).
     pub fn eval_interval(&self, k: &[f64]) -> Interval {
         self.terms.iter().fold(Interval::point(self.constant), |acc, (m, g)| {
