@@ -35,6 +35,13 @@ fn collision(c: &mut Criterion) {
     let cons: Vec<CollisionConstraint> = r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).collect();
     eprintln!("collision constraints kept after pruning: {} of {}", cons.len(), 10 * 11 * 128);
     let k = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
+    let set = waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
+    c.bench_function("collision set: max over all kept constraints + subgradient at one k", |b| {
+        b.iter(|| {
+            let mut g = vec![0.0; 7];
+            set.eval_max(black_box(&k), &mut g)
+        })
+    });
     c.bench_function("collision constraints: all kept, value + subgradient at one k", |b| {
         b.iter(|| {
             let mut g = vec![0.0; 7];

@@ -216,3 +216,25 @@ fn collision_pruning_and_start_overlap() {
     assert!(overlaps.iter().any(|(l, i)| l == "object_link" && *i == 1));
     assert!(!overlaps.iter().any(|(_, i)| *i == 0));
 }
+
+#[test]
+fn collision_set_max_agrees_with_individual_constraints() {
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut s = ReachSettings::for_model(&model);
+    s.plan.n_t = 8;
+    s.input = false;
+    let reach = reach_iteration(&model, &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), &s, &tb).unwrap();
+    let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
+    let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + 0.12, c[1], c[2]], [0.03, 0.03, 0.03])).collect();
+    let set = waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
+    assert!(!set.is_empty());
+    let mut r = rng(8);
+    for _ in 0..50 {
+        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let mut g = vec![0.0; 7];
+        let m = set.eval_max(&k, &mut g);
+        let individual = set.groups.iter().flat_map(|(_, cs)| cs.iter()).map(|c| c.eval(&k, &mut vec![0.0; 7])).fold(f64::NEG_INFINITY, f64::max);
+        assert!((m - individual).abs() < 1e-12, "{m} vs {individual}");
+    }
+}

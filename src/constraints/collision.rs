@@ -149,9 +149,7 @@ impl CollisionConstraint {
     /// `h(k)` and a subgradient (floating point, for the optimiser): negative
     /// means the swept link misses the obstacle.
     pub fn eval(&self, k: &[f64], grad: &mut [f64]) -> f64 {
-        let n = k.len();
-        let mut gp = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let p: Vec3 = std::array::from_fn(|c| self.occupancy_center[c].eval_grad(k, &mut gp[c]));
+        let p: Vec3 = std::array::from_fn(|c| self.occupancy_center[c].eval(k));
         let rel: Vec3 = std::array::from_fn(|c| p[c] - self.obstacle_center[c]);
         let (mut best, mut arg) = (f64::NEG_INFINITY, 0);
         for (i, (nrm, d)) in self.facets.iter().enumerate() {
@@ -161,10 +159,12 @@ impl CollisionConstraint {
                 arg = i;
             }
         }
+        // Subgradient of −|n·(P(k) − c)| at the active facet.
         let nrm = self.facets[arg].0;
         let s = (nrm[0] * rel[0] + nrm[1] * rel[1] + nrm[2] * rel[2]).signum();
-        for j in 0..n {
-            grad[j] = -s * (nrm[0] * gp[0][j] + nrm[1] * gp[1][j] + nrm[2] * gp[2][j]);
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        for c in 0..3 {
+            self.occupancy_center[c].add_grad(k, -s * nrm[c], grad);
         }
         -best
     }
@@ -178,5 +178,70 @@ impl CollisionConstraint {
             let dot = Interval::point(n[0]) * rel[0] + Interval::point(n[1]) * rel[1] + Interval::point(n[2]) * rel[2];
             dot.mig() > *d
         })
+    }
+}
+
+/// All collision constraints of one planning iteration, grouped by swept box so
+/// that each box's centre polynomial is evaluated once per `k`.
+#[derive(Clone, Debug, Default)]
+pub struct CollisionSet {
+    /// Per swept box: its centre polynomials and the constraints against it.
+    pub groups: Vec<([crate::constraints::KPoly; 3], Vec<CollisionConstraint>)>,
+}
+
+impl CollisionSet {
+    /// Constraints of every occupancy against every obstacle that its
+    /// bounding box can reach.
+    pub fn new<'a>(occupancies: impl IntoIterator<Item = &'a Occupancy>, obstacles: &[BoxObstacle]) -> Self {
+        let groups = occupancies
+            .into_iter()
+            .filter_map(|o| {
+                let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant(o, ob)).collect();
+                (!cs.is_empty()).then(|| (o.center.clone(), cs))
+            })
+            .collect();
+        CollisionSet { groups }
+    }
+
+    pub fn len(&self) -> usize {
+        self.groups.iter().map(|g| g.1.len()).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The largest `h(k)` over all constraints and its subgradient
+    /// (floating point; `< 0` means every swept box misses every obstacle).
+    pub fn eval_max(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        let mut best = f64::NEG_INFINITY;
+        let mut best_dir = ([0.0; 3], 0usize);
+        for (gi, (centre, cons)) in self.groups.iter().enumerate() {
+            let p: Vec3 = std::array::from_fn(|c| centre[c].eval(k));
+            for con in cons {
+                let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
+                // h = −max_n (|n·rel| − d): the constraint value of this pair.
+                let (mut m, mut arg) = (f64::NEG_INFINITY, [0.0; 3]);
+                for (n, d) in &con.facets {
+                    let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+                    let v = dot.abs() - d;
+                    if v > m {
+                        m = v;
+                        arg = n.map(|x| x * dot.signum());
+                    }
+                }
+                if -m > best {
+                    best = -m;
+                    best_dir = (arg, gi);
+                }
+            }
+        }
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        if let Some((centre, _)) = self.groups.get(best_dir.1) {
+            for c in 0..3 {
+                centre[c].add_grad(k, -best_dir.0[c], grad);
+            }
+        }
+        best
     }
 }

@@ -51,6 +51,21 @@ impl KPoly {
         v
     }
 
+    /// `grad += scale · ∇P(k)` (no allocation).
+    pub fn add_grad(&self, k: &[f64], scale: f64, grad: &mut [f64]) {
+        for (m, g) in &self.terms {
+            for (d, &(jd, ed)) in m.iter().enumerate() {
+                let mut f = scale * g * ed as f64 * k[jd].powi(ed as i32 - 1);
+                for (o, &(jo, eo)) in m.iter().enumerate() {
+                    if o != d {
+                        f *= k[jo].powi(eo as i32);
+                    }
+                }
+                grad[jd] += f;
+            }
+        }
+    }
+
     /// Enclosure of the value over all of `k ∈ [−1, 1]^n` (`|k^α| ≤ 1`).
     pub fn range(&self) -> Interval {
         let r = self.terms.iter().fold(0.0, |acc, (_, g)| add_up(acc, g.abs()));
