@@ -108,12 +108,12 @@ pub fn run(a: &ReachArgs) -> ExitCode {
     println!("model {}: eps_p = {:.6} rad, eps_v = {:.6} rad/s, acceleration bound ≤ {:.4} rad/s², t_f = {} s", doc["model"].as_str().unwrap_or(""), doc["eps_p"], doc["eps_v"], doc["accel_bound"].as_f64().unwrap_or(0.0), doc["t_f"]);
     println!("{:>17} {:>27} {:>11} {:>11} {:>11}", "t [s]", "force z [N]", "h_sep", "h_slip", "h_tip");
     let mut feasible = true;
-    for iv in doc["intervals"].as_array().unwrap() {
+    for iv in doc["intervals"].as_array().into_iter().flatten() {
         let t = &iv["t"];
         let fz = &iv["force"][2];
-        let (s, sl, tp) = (iv["h_sep"].as_f64().unwrap(), iv["h_slip"].as_f64().unwrap(), iv["h_tip"].as_f64().unwrap());
+        let (s, sl, tp) = (iv["h_sep"].as_f64().unwrap_or(f64::NAN), iv["h_slip"].as_f64().unwrap_or(f64::NAN), iv["h_tip"].as_f64().unwrap_or(f64::NAN));
         feasible &= s <= 0.0 && sl <= 0.0 && tp <= 0.0;
-        println!("[{:.4}, {:.4}] [{:>11.6}, {:>11.6}] {:>11.4e} {:>11.4e} {:>11.4e}", t[0].as_f64().unwrap(), t[1].as_f64().unwrap(), fz[0].as_f64().unwrap(), fz[1].as_f64().unwrap(), s, sl, tp);
+        println!("[{:.4}, {:.4}] [{:>11.6}, {:>11.6}] {:>11.4e} {:>11.4e} {:>11.4e}", t[0].as_f64().unwrap_or(f64::NAN), t[1].as_f64().unwrap_or(f64::NAN), fz[0].as_f64().unwrap_or(f64::NAN), fz[1].as_f64().unwrap_or(f64::NAN), s, sl, tp);
     }
     println!("{}", if feasible { "all contact constraints hold (no separation, slip or tip) for this k" } else { "some contact constraint is not proved for this k" });
     ExitCode::SUCCESS
