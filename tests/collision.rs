@@ -11,25 +11,12 @@ use waitr::constraints::{BoxObstacle, CollisionConstraint};
 use waitr::control::{Gains, TrackingBounds};
 use waitr::model::{builtin, Model};
 use waitr::reach::{reach_iteration, ReachSettings};
-use waitr::spatial::{mat_mul, mat_vec, rot_axis_angle, Mat3, Vec3, IDENTITY};
+use waitr::spatial::{mat_vec, Mat3, Vec3};
 use waitr::trajectory::{DesiredState, Plan};
 
 /// Float pose (p, R) of every body frame and the object, by name.
 fn poses(model: &Model, q: &[f64]) -> Vec<(String, Vec3, Mat3)> {
-    let mut out = vec![(model.base_link.clone(), [0.0; 3], IDENTITY)];
-    let (mut p, mut r) = ([0.0; 3], IDENTITY);
-    for (j, joint) in model.joints.iter().enumerate() {
-        let t = mat_vec(&r, &joint.origin_translation);
-        p = [p[0] + t[0], p[1] + t[1], p[2] + t[2]];
-        let (s, c) = q[j].sin_cos();
-        r = mat_mul(&mat_mul(&r, &joint.origin_rotation), &rot_axis_angle(joint.axis, s, c));
-        out.push((joint.body_name.clone(), p, r));
-    }
-    if let Some(o) = &model.object {
-        let t = mat_vec(&r, &o.translation);
-        out.push((o.link_name.clone(), [p[0] + t[0], p[1] + t[1], p[2] + t[2]], mat_mul(&r, &o.rotation)));
-    }
-    out
+    waitr::dynamics::frame_poses(model, q).into_iter().map(|f| (f.link, f.p, f.r)).collect()
 }
 
 fn ball(r: &mut impl Rng, n: usize, b: f64) -> Vec<f64> {

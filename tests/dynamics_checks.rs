@@ -64,13 +64,7 @@ fn forward_dynamics_inverts_rnea() {
 
 /// Rotation of the contact frame in the base frame at `q` (float forward kinematics).
 fn contact_rotation(model: &Model, q: &[f64]) -> [[f64; 3]; 3] {
-    use waitr::spatial::{mat_mul, rot_axis_angle};
-    let mut r = waitr::spatial::IDENTITY;
-    for (j, joint) in model.joints.iter().enumerate() {
-        let (s, c) = q[j].sin_cos();
-        r = mat_mul(&mat_mul(&r, &joint.origin_rotation), &rot_axis_angle(joint.axis, s, c));
-    }
-    mat_mul(&r, &model.object.as_ref().unwrap().rotation)
+    waitr::dynamics::frame_poses(model, q).last().unwrap().r
 }
 
 #[test]

@@ -39,23 +39,11 @@ impl BoxObstacle {
 /// Obstacles that intersect a collision box of the model at configuration
 /// `q` (a planning error: no plan from there can be proved safe).
 pub fn obstacles_overlapping(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle]) -> Vec<(String, usize)> {
-    use crate::spatial::{mat_mul, mat_vec, rot_axis_angle, IDENTITY};
-    let mut frames = vec![(model.base_link.clone(), [0.0; 3], IDENTITY)];
-    let (mut p, mut r) = ([0.0; 3], IDENTITY);
-    for (j, joint) in model.joints.iter().enumerate() {
-        let t = mat_vec(&r, &joint.origin_translation);
-        p = [p[0] + t[0], p[1] + t[1], p[2] + t[2]];
-        let (s, c) = q[j].sin_cos();
-        r = mat_mul(&mat_mul(&r, &joint.origin_rotation), &rot_axis_angle(joint.axis, s, c));
-        frames.push((joint.body_name.clone(), p, r));
-    }
-    if let Some(o) = &model.object {
-        let t = mat_vec(&r, &o.translation);
-        frames.push((o.link_name.clone(), [p[0] + t[0], p[1] + t[1], p[2] + t[2]], mat_mul(&r, &o.rotation)));
-    }
+    use crate::spatial::mat_vec;
+    let frames = crate::dynamics::frame_poses(model, q);
     let mut out = Vec::new();
     for b in &model.collision_boxes {
-        let Some((_, p, r)) = frames.iter().find(|(n, _, _)| *n == b.link) else { continue };
+        let Some(crate::dynamics::FramePose { p, r, .. }) = frames.iter().find(|f| f.link == b.link) else { continue };
         let wc = mat_vec(r, &b.center);
         let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
         let ga: Vec<Vec3> = (0..3).map(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c])).collect();
