@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{rng, Tally};
+use common::{ball, rng, Tally};
 use rand::Rng;
 use waitr::constraints::{BoxObstacle, CollisionConstraint};
 use waitr::control::{Gains, TrackingBounds};
@@ -17,13 +17,6 @@ use waitr::trajectory::{DesiredState, Plan};
 /// Float pose (p, R) of every body frame and the object, by name.
 fn poses(model: &Model, q: &[f64]) -> Vec<(String, Vec3, Mat3)> {
     waitr::dynamics::frame_poses(model, q).into_iter().map(|f| (f.link, f.p, f.r)).collect()
-}
-
-fn ball(r: &mut impl Rng, n: usize, b: f64) -> Vec<f64> {
-    let v: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
-    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-    let s = r.gen_range(0.0..=1.0f64).powf(1.0 / n as f64);
-    v.iter().map(|x| x / norm * b * s * 0.999_999).collect()
 }
 
 fn dot(a: &Vec3, b: &Vec3) -> f64 {
@@ -88,7 +81,7 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
             let iv = &reach.intervals[i];
             let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
             let (qd_, _, _) = plan.eval(t);
-            let e = ball(&mut r, 7, tb.eps_p);
+            let e = ball(&mut r, 7, tb.eps_p, false);
             let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
             let ps = poses(&model, &q);
             for occ in &iv.occupancy {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{c_norm, rng, sample_true, Tally};
+use common::{c_norm, coordinate_descent, rng, sample_true, Tally};
 use rand::Rng;
 use rayon::prelude::*;
 use waitr::control::{Gains, RobustController, TrackingBounds};
@@ -70,28 +70,11 @@ fn eigen_bound_holds_at_sampled_configurations_and_parameters() {
             best_q = q;
         }
     }
-    let mut step = 0.5;
-    while step > 1e-4 {
-        let mut improved = false;
-        for d in 1..model.dof() {
-            for sgn in [-1.0, 1.0] {
-                let mut q = best_q.clone();
-                q[d] += sgn * step;
-                if let Some((lo, hi)) = model.joints[d].position_limit {
-                    q[d] = q[d].clamp(lo, hi);
-                }
-                let l = lam(&q);
-                if l < best {
-                    best = l;
-                    best_q = q;
-                    improved = true;
-                }
-            }
-        }
-        if !improved {
-            step *= 0.5;
-        }
-    }
+    let clamp = |d: usize, x: f64| match model.joints[d].position_limit {
+        Some((lo, hi)) => x.clamp(lo, hi),
+        None => x,
+    };
+    let (_, best) = coordinate_descent(best_q, best, 0.5, 1e-4, 1..model.dof(), clamp, lam);
     assert!(best >= bound.sigma_m, "local search went below the certified bound: {best}");
     assert!(best < 8.0386, "expected a configuration below the published 8.0386, found {best}");
     eprintln!("eigen bound: σ_m = {} ≤ sampled {lo_seen} (local search {best}); σ_M = {} ≥ sampled {hi_seen}", bound.sigma_m, bound.sigma_max);

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{c_norm, rng, sample_true, Tally};
+use common::{ball, c_norm, coordinate_descent, rng, sample_true, Tally};
 use rand::Rng;
 use waitr::constraints::ContactConstraint;
 use waitr::control::{Gains, RobustController, TrackingBounds};
@@ -22,14 +22,6 @@ fn bounds(model: &Model) -> TrackingBounds {
     TrackingBounds::new(Gains::default(), b.sigma_m, b.sigma_max).unwrap()
 }
 
-
-/// A point of the ball of radius `b` in R^n: on its surface (`surface`) or inside.
-fn ball(r: &mut impl Rng, n: usize, b: f64, surface: bool) -> Vec<f64> {
-    let v: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
-    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-    let scale = if surface { 1.0 } else { r.gen_range(0.0..=1.0f64).powf(1.0 / n as f64) };
-    v.iter().map(|x| x / norm * b * scale * 0.999_999).collect()
-}
 
 fn start_state(r: &mut impl Rng) -> DesiredState {
     DesiredState {
@@ -59,25 +51,7 @@ fn level_start(model: &Model, r: &mut impl Rng) -> DesiredState {
             best = q;
         }
     }
-    let mut step = 0.2;
-    while step > 1e-5 {
-        let mut improved = false;
-        for d in 0..7 {
-            for sg in [-1.0, 1.0] {
-                let mut q = best.clone();
-                q[d] += sg * step;
-                let v = tilt(&q);
-                if v < bv {
-                    bv = v;
-                    best = q;
-                    improved = true;
-                }
-            }
-        }
-        if !improved {
-            step *= 0.5;
-        }
-    }
+    let (best, _) = coordinate_descent(best, bv, 0.2, 1e-5, 0..7, |_, x| x, tilt);
     DesiredState::at_rest(best)
 }
 

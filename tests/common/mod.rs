@@ -270,3 +270,45 @@ pub fn c_norm(model: &waitr::model::Model, p: &[waitr::model::BodyParams<waitr::
         .sum::<f64>()
         .sqrt()
 }
+
+/// A point of the ball of radius `b` in R^n (shrunk by 1e-6 so rounding stays
+/// inside): on its surface (`surface`) or uniformly inside.
+pub fn ball(r: &mut impl Rng, n: usize, b: f64, surface: bool) -> Vec<f64> {
+    let v: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+    let scale = if surface { 1.0 } else { r.gen_range(0.0..=1.0f64).powf(1.0 / n as f64) };
+    v.iter().map(|x| x / norm * b * scale * 0.999_999).collect()
+}
+
+/// Minimise `f` from `(x, fx)` by coordinate descent over the coordinates
+/// `dims`, steps `±step` halved until below `min_step`; `clamp(d, value)`
+/// keeps coordinate `d` feasible. Returns the best point and value.
+pub fn coordinate_descent(
+    mut x: Vec<f64>,
+    mut fx: f64,
+    mut step: f64,
+    min_step: f64,
+    dims: std::ops::Range<usize>,
+    clamp: impl Fn(usize, f64) -> f64,
+    f: impl Fn(&[f64]) -> f64,
+) -> (Vec<f64>, f64) {
+    while step > min_step {
+        let mut improved = false;
+        for d in dims.clone() {
+            for sgn in [-1.0, 1.0] {
+                let mut y = x.clone();
+                y[d] = clamp(d, y[d] + sgn * step);
+                let v = f(&y);
+                if v < fx {
+                    fx = v;
+                    x = y;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    (x, fx)
+}
