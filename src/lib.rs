@@ -14,6 +14,7 @@ pub mod trajectory;
 pub mod control;
 pub mod reach;
 pub mod constraints;
+pub mod certificate;
 pub mod sim;
 pub mod cli;
 

@@ -206,6 +206,27 @@ impl Model {
         self.gravity.iter().for_each(|&x| eat(x));
         format!("{h:016x}")
     }
+
+    /// A digest of what planning adds to the dynamics: contact parameters and
+    /// collision boxes (FNV-1a, as [`Model::digest`]).
+    pub fn planning_digest(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for x in [self.contact.mu_s.lo(), self.contact.mu_s.hi(), self.contact.patch_radius.lo(), self.contact.patch_radius.hi()] {
+            eat(&x.to_bits().to_le_bytes());
+        }
+        for b in &self.collision_boxes {
+            eat(b.link.as_bytes());
+            eat(&[0]);
+            b.center.iter().chain(&b.half_extents).for_each(|x| eat(&x.to_bits().to_le_bytes()));
+        }
+        format!("{h:016x}")
+    }
 }
 
 impl Model {

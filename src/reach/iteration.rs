@@ -21,7 +21,7 @@ use crate::interval::round::{add_up, mul_up, sqrt_up};
 use crate::interval::Interval;
 use crate::model::Model;
 use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
-use crate::spatial::{Intervals, Pzs};
+use crate::spatial::Pzs;
 use crate::trajectory::{enclose_interval, DesiredState, PlanSettings};
 use rayon::prelude::*;
 
@@ -106,22 +106,6 @@ fn norm_up(v: &[f64]) -> f64 {
     sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
 }
 
-/// `c̄ ≥ ‖C(q, q̇)‖₂` for all states in the boxes and parameters in the box.
-/// `C x` is the RNEA with `q̇_a = x`, `q̈_a = 0`, no gravity, on the model
-/// without damping (armature multiplies `q̈_a = 0`); one interval evaluation
-/// over `x ∈ [−1, 1]^n` bounds every row's absolute sum `s_j ≥ Σ_i |C_ji|`,
-/// and `‖C r‖₂ ≤ ‖s‖₂ ‖r‖_∞ ≤ ‖s‖₂ ‖r‖₂`.
-fn coriolis_norm(model: &Model, q: &[Interval], qd: &[Interval]) -> f64 {
-    let mut m = model.clone();
-    m.joints.iter_mut().for_each(|j| j.damping = 0.0);
-    let p = m.interval_params(&Intervals);
-    let n = m.dof();
-    let zero = vec![Interval::ZERO; n];
-    let unit = vec![Interval::UNIT; n];
-    let rows = rnea(&Intervals, &m, &p, &RneaInput { q, qd, qd_aux: Some(&unit), qdd: &zero, gravity: false }).tau;
-    norm_up(&rows.iter().map(|c| c.mag()).collect::<Vec<_>>())
-}
-
 /// Compute one interval's sets.
 fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, i: usize) -> IntervalReach {
     let n = model.dof();
@@ -136,7 +120,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let qdab: Vec<Interval> = enc.qd.iter().map(|p| widen(hull(p), mul_up(kr, ep))).collect();
     let qddab: Vec<Interval> = enc.qdd.iter().map(|p| widen(hull(p), mul_up(kr, ev))).collect();
     let rho_norm = norm_up(&mismatch.rho(&qb, &qdb, &qdab, &qddab));
-    let c_norm = coriolis_norm(model, &qb, &qdb);
+    let c_norm = crate::control::coriolis_norm_bound(model, &qb, &qdb);
     let accel_dev = if s.tracking { b.acceleration_deviation(rho_norm, c_norm) } else { 0.0 };
     let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
 
