@@ -15,6 +15,7 @@ pub mod control;
 pub mod reach;
 pub mod constraints;
 pub mod certificate;
+pub mod planner;
 pub mod sim;
 pub mod cli;
 

@@ -351,10 +351,12 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
     let ctrl = RobustController::new(&model, tb);
     let mut checked = 0usize;
     let mut r = rng(909);
-    for ro in 0..3 {
+    for ro in 0..4 {
         let start = start_state(&mut r);
         let mut s = settings(&model, 16);
         s.input = true;
+        // Both input enclosures: the PZ-RNEA and the interval RNEA over the box.
+        s.input_by_intervals = ro >= 2;
         let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let plan = Plan::new(start.clone(), k.clone(), &s.plan);
@@ -394,6 +396,6 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
         })
         .unwrap();
     }
-    eprintln!("limit components: {checked} checks on 3 rollouts");
+    eprintln!("limit components: {checked} checks on 4 rollouts (2 per input enclosure)");
     assert!(checked > 3 * 900 * 7 * 2, "checked only {checked}");
 }

@@ -157,6 +157,18 @@ impl CollisionConstraint {
         -best
     }
 
+    /// Rigorous upper bound of `h(k)`: `−max_n (mig(n·(P(k) − c_O)) − d_n)`
+    /// rounded up; `< 0` proves the miss (as [`CollisionConstraint::proves_free`]).
+    pub fn sound_upper(&self, k: &[f64]) -> f64 {
+        let p: [Interval; 3] = std::array::from_fn(|c| self.occupancy_center[c].eval_interval(k));
+        let rel: [Interval; 3] = std::array::from_fn(|c| p[c] - Interval::point(self.obstacle_center[c]));
+        let best = self.facets.iter().fold(f64::NEG_INFINITY, |m, (n, d)| {
+            let dot = Interval::point(n[0]) * rel[0] + Interval::point(n[1]) * rel[1] + Interval::point(n[2]) * rel[2];
+            m.max(crate::interval::round::sub_down(dot.mig(), *d))
+        });
+        -best
+    }
+
     /// Does the swept link certainly miss the obstacle for this `k`?
     /// (`P(k)` in interval arithmetic, every facet inequality rounded outward.)
     pub fn proves_free(&self, k: &[f64]) -> bool {

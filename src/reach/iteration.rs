@@ -9,7 +9,10 @@
 //! - the contact wrench: the ordinary PZ-RNEA of those states with interval
 //!   inertial parameters (the object feels the executed motion);
 //! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
-//!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters; the applied input lies
+//!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters, or (the default,
+//!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
+//!   interval RNEA over the interval's box of `(q, q̇, q̇_a, q̈_a)`, which
+//!   encloses the same set for all `k` at once; the applied input lies
 //!   within `input_radius` of it on every joint.
 //!
 //! Proof: `proofs/reach_wrench.md`.
@@ -39,6 +42,13 @@ pub struct ReachSettings {
     pub tracking: bool,
     /// Also compute the nominal input enclosure (for torque limits).
     pub input: bool,
+    /// Reduction inside the nominal-input PZ-RNEA (torque limits are rarely
+    /// tight, so a smaller cap than the wrench's buys speed).
+    pub input_reduce: ReduceOptions,
+    /// Enclose the nominal input by the interval RNEA over the interval's
+    /// state box (for all `k` at once: no `k` dependence, much cheaper)
+    /// instead of the PZ-RNEA.
+    pub input_by_intervals: bool,
     /// Also compute the forward occupancy of every collision box, keeping at
     /// most this many generators per box (0: skip).
     pub occupancy_generators: usize,
@@ -53,6 +63,8 @@ impl ReachSettings {
             cutoff: 1e-5,
             tracking: true,
             input: true,
+            input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
+            input_by_intervals: true,
             occupancy_generators: 12,
         }
     }
@@ -128,14 +140,20 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
     let params = model.interval_params(&alg);
     let (force, moment) = object_wrench(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
-    let input = s.input.then(|| {
+    let input = if s.input && s.input_by_intervals {
+        // τ_nom over the box of (q, q̇, q̇_a, q̈_a): one interval RNEA.
+        let nominal = model.nominal_params(&crate::spatial::Intervals);
+        let tau = rnea(&crate::spatial::Intervals, model, &nominal, &RneaInput { q: &qb, qd: &qdb, qd_aux: Some(&qdab), qdd: &qddab, gravity: true }).tau;
+        Some(tau.iter().map(|iv| Pz::from_terms([iv.mid()], &[], [iv.rad()]).expect("finite torque bounds")).collect())
+    } else { s.input.then(|| {
         // e = q_d − q = −ε_p x_ep and ė = −ε_v x_ev: the same indeterminates,
         // with the sign that keeps them correlated with q and q̇.
         let qd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&product_term(-kr, ep, IndetId::tracking_pos(j)))).collect();
         let qdd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&product_term(-kr, ev, IndetId::tracking_vel(j)))).collect();
-        let nominal = model.nominal_params(&alg);
-        rnea(&alg, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
-    });
+        let alg_in = Pzs { reduce: Some(s.input_reduce), ..alg };
+        let nominal = model.nominal_params(&alg_in);
+        rnea(&alg_in, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
+    }) };
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
     // float nominal torque's distance from the exact one the PZ encloses
     // (the controller checks it against the allowance), doubled to cover the

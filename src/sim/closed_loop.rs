@@ -33,6 +33,50 @@ pub fn chain_desired(plans: &[Plan], t_p: f64, t: f64) -> (Vec<f64>, Vec<f64>, V
     plans[i].eval(t - i as f64 * t_p)
 }
 
+/// One classical RK4 step of the closed loop from `(q, q̇)` at time `t`,
+/// with the controller evaluated at every stage (continuous feedback) and
+/// its rounding premise checked at the step's start. Returns the record of
+/// the step's start state and advances `q`, `q̇` in place.
+///
+/// # Errors
+/// `Domain` if the mass matrix is not positive definite at some stage, or the
+/// float nominal torque leaves its rounding allowance.
+pub fn rk4_step(
+    ctrl: &RobustController<'_>,
+    true_params: &[BodyParams<Float>],
+    desired: &dyn Fn(f64) -> (Vec<f64>, Vec<f64>, Vec<f64>),
+    t: f64,
+    dt: f64,
+    q: &mut [f64],
+    qd: &mut [f64],
+) -> Result<StepRecord> {
+    let model = ctrl.model;
+    let n = model.dof();
+    let deriv = |t: f64, q: &[f64], qd: &[f64], check: bool| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
+        let (qs, qds, qdds) = desired(t);
+        let c = ctrl.control_with(q, qd, &qs, &qds, &qdds, check);
+        if !c.rounding_ok {
+            return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
+        }
+        Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
+    };
+    let (a1, c1) = deriv(t, q, qd, true)?;
+    let (qs, qds, qdds) = desired(t);
+    let rec = StepRecord { t, q: q.to_vec(), qd: qd.to_vec(), qdd: a1.clone(), q_des: qs, qd_des: qds, qdd_des: qdds, u: c1.u.clone(), rho_norm: c1.rho_norm, lambda: c1.lambda };
+    let add = |x: &[f64], y: &[f64], h: f64| -> Vec<f64> { (0..n).map(|i| x[i] + h * y[i]).collect() };
+    let (q2, v2) = (add(q, qd, dt / 2.0), add(qd, &a1, dt / 2.0));
+    let (a2, _) = deriv(t + dt / 2.0, &q2, &v2, false)?;
+    let (q3, v3) = (add(q, &v2, dt / 2.0), add(qd, &a2, dt / 2.0));
+    let (a3, _) = deriv(t + dt / 2.0, &q3, &v3, false)?;
+    let (q4, v4) = (add(q, &v3, dt), add(qd, &a3, dt));
+    let (a4, _) = deriv(t + dt, &q4, &v4, false)?;
+    for i in 0..n {
+        q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+    }
+    Ok(rec)
+}
+
 /// Simulate from the chain's initial desired state (on the plan) until the
 /// last plan ends; `observe` sees every step.
 ///
@@ -46,36 +90,13 @@ pub fn simulate_chain(
     dt: f64,
     mut observe: impl FnMut(&StepRecord),
 ) -> Result<()> {
-    let model = ctrl.model;
-    let n = model.dof();
     let t_end = t_p * (plans.len() - 1) as f64 + plans.last().expect("at least one plan").t_f;
     let (mut q, mut qd, _) = chain_desired(plans, t_p, 0.0);
-    // The rounding premise of the controller is checked at every step's state.
-    let deriv = |t: f64, q: &[f64], qd: &[f64], check: bool| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
-        let (qs, qds, qdds) = chain_desired(plans, t_p, t);
-        let c = ctrl.control_with(q, qd, &qs, &qds, &qdds, check);
-        if !c.rounding_ok {
-            return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
-        }
-        Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
-    };
+    let desired = |t: f64| chain_desired(plans, t_p, t);
     let steps = (t_end / dt).round() as usize;
     for s in 0..steps {
-        let t = s as f64 * dt;
-        let (a1, c1) = deriv(t, &q, &qd, true)?;
-        let (qs, qds, qdds) = chain_desired(plans, t_p, t);
-        observe(&StepRecord { t, q: q.clone(), qd: qd.clone(), qdd: a1.clone(), q_des: qs, qd_des: qds, qdd_des: qdds, u: c1.u.clone(), rho_norm: c1.rho_norm, lambda: c1.lambda });
-        let add = |x: &[f64], y: &[f64], h: f64| -> Vec<f64> { (0..n).map(|i| x[i] + h * y[i]).collect() };
-        let (q2, v2) = (add(&q, &qd, dt / 2.0), add(&qd, &a1, dt / 2.0));
-        let (a2, _) = deriv(t + dt / 2.0, &q2, &v2, false)?;
-        let (q3, v3) = (add(&q, &v2, dt / 2.0), add(&qd, &a2, dt / 2.0));
-        let (a3, _) = deriv(t + dt / 2.0, &q3, &v3, false)?;
-        let (q4, v4) = (add(&q, &v3, dt), add(&qd, &a3, dt));
-        let (a4, _) = deriv(t + dt, &q4, &v4, false)?;
-        for i in 0..n {
-            q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-            qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
-        }
+        let rec = rk4_step(ctrl, true_params, &desired, s as f64 * dt, dt, &mut q, &mut qd)?;
+        observe(&rec);
     }
     Ok(())
 }

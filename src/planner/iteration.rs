@@ -1,0 +1,164 @@
+//! One planning iteration (WAITR Alg. 2): reachable sets from the desired
+//! start state, the constraint polynomials, optimisation within the time
+//! limit, the rigorous re-check of the proposed `k`, and the certificate.
+
+use super::problem::{Objective, PlanningProblem, Rejection};
+use super::solver::{OpenSolver, Solver, SolverOutcome};
+use crate::certificate::{Certificate, ContactRecord, SolverRecord, StartState, Timings, TrackingRecord, FORMAT};
+use crate::constraints::{limit_constraints, BoxObstacle, CollisionSet, ContactConstraint};
+use crate::control::TrackingBounds;
+use crate::error::Result;
+use crate::model::Model;
+use crate::reach::{reach_iteration, ReachSettings};
+use crate::trajectory::{DesiredState, Plan};
+use std::time::{Duration, Instant};
+
+/// WAITR (all constraints) or the ARMOUR baseline (no contact constraints).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    Waitr,
+    Armour,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Waitr => "waitr",
+            Method::Armour => "armour",
+        }
+    }
+}
+
+/// Settings of the planner.
+#[derive(Clone, Debug)]
+pub struct PlannerSettings {
+    pub method: Method,
+    pub reach: ReachSettings,
+    /// Margin on the normal force of the separation constraint (N).
+    pub normal_margin: f64,
+    /// Tightening of every constraint inside the optimiser.
+    pub solver_margin: f64,
+    /// Wall-clock limit of one iteration (reachable sets included); `None`
+    /// means `t_p`.
+    pub time_limit: Option<Duration>,
+}
+
+impl PlannerSettings {
+    pub fn for_model(model: &Model, method: Method) -> Self {
+        PlannerSettings { method, reach: ReachSettings::for_model(model), normal_margin: 0.01, solver_margin: 1e-3, time_limit: None }
+    }
+}
+
+/// The result of one iteration.
+#[derive(Clone, Debug)]
+pub struct IterationOutcome {
+    /// The certified plan, or `None` (brake: keep executing the previous plan).
+    pub plan: Option<Plan>,
+    pub certificate: Certificate,
+    /// Why the last candidate was rejected, when braking.
+    pub rejection: Option<Rejection>,
+}
+
+/// A planner for one model, world and method.
+pub struct Planner<'a> {
+    pub model: &'a Model,
+    pub bounds: TrackingBounds,
+    pub settings: PlannerSettings,
+    pub obstacles: Vec<BoxObstacle>,
+    pub solver: Box<dyn Solver>,
+}
+
+impl<'a> Planner<'a> {
+    pub fn new(model: &'a Model, bounds: TrackingBounds, settings: PlannerSettings, obstacles: Vec<BoxObstacle>) -> Self {
+        Planner { model, bounds, settings, obstacles, solver: Box::new(OpenSolver::default()) }
+    }
+
+    /// The optimisation problem of one iteration from the reachable sets.
+    ///
+    /// # Errors
+    /// As [`reach_iteration`].
+    pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
+        let model = self.model;
+        let n = model.dof();
+        let reach = reach_iteration(model, start, &self.settings.reach, &self.bounds)?;
+        let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+        let contact = match self.settings.method {
+            Method::Waitr => reach.intervals.iter().map(|r| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin)).collect(),
+            Method::Armour => Vec::new(),
+        };
+        let limits = reach.intervals.iter().flat_map(|r| limit_constraints(model, r)).collect();
+        let collision = CollisionSet::new(reach.intervals.iter().flat_map(|r| r.occupancy.iter()), &self.obstacles);
+        let objective = Objective { start: start.clone(), plan: self.settings.reach.plan.clone(), waypoint: waypoint.to_vec(), continuous: model.joints.iter().map(|j| j.position_limit.is_none()).collect() };
+        Ok(PlanningProblem { objective, contact, limits, collision, solver_margin: self.settings.solver_margin })
+    }
+
+    /// Plan from the desired state `start` toward `waypoint`, warm-started at `warm`.
+    ///
+    /// # Errors
+    /// As [`reach_iteration`] (bad lengths, no object).
+    pub fn plan_iteration(&self, iteration: usize, start: &DesiredState, waypoint: &[f64], warm: &[f64]) -> Result<IterationOutcome> {
+        let t0 = Instant::now();
+        let limit = self.settings.time_limit.unwrap_or(Duration::from_secs_f64(self.settings.reach.plan.t_p));
+        let deadline = t0 + limit;
+        let problem = self.problem(start, waypoint)?;
+        let t_reach = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let outcome = if Instant::now() < deadline {
+            self.solver.solve(&problem, warm, deadline)
+        } else {
+            SolverOutcome { k: warm.to_vec(), status: "timeout".into(), iterations: 0 }
+        };
+        let t_opt = t1.elapsed().as_secs_f64();
+        // Acceptance: the rigorous re-check, within the time limit, of the
+        // solver's proposal and then of the warm start.
+        let mut accepted = None;
+        let mut rejection = None;
+        if Instant::now() < deadline {
+            for cand in [&outcome.k, &warm.to_vec()] {
+                match problem.certify(cand) {
+                    Ok(bounds) => {
+                        accepted = Some((cand.clone(), bounds));
+                        break;
+                    }
+                    Err(r) => rejection = rejection.or(Some(r)),
+                }
+            }
+            if Instant::now() >= deadline {
+                accepted = None; // found too late: the robot has already committed to braking
+            }
+        }
+        let total = t0.elapsed().as_secs_f64();
+        let b = &self.bounds;
+        let plan_settings = &self.settings.reach.plan;
+        let (k, intervals, decision) = match &accepted {
+            Some((k, bounds)) => (Some(k.clone()), bounds.clone(), "plan"),
+            None => (None, Vec::new(), "brake"),
+        };
+        let certificate = Certificate {
+            format: FORMAT.into(),
+            iteration,
+            method: self.settings.method.name().into(),
+            model: self.model.source.clone(),
+            model_digest: self.model.digest(),
+            planning_digest: self.model.planning_digest(),
+            start: StartState { q: start.q.clone(), qd: start.qd.clone(), qdd: start.qdd.clone() },
+            k,
+            decision: decision.into(),
+            t_p: plan_settings.t_p,
+            t_f: plan_settings.t_f,
+            n_t: plan_settings.n_t,
+            eta: plan_settings.eta.clone(),
+            tracking: TrackingRecord { k_r: b.gains.k_r, v_m: b.gains.v_m, alpha: b.gains.alpha, sigma_m: b.sigma_m, sigma_max: b.sigma_max, eps: b.eps, eps_p: b.eps_p, eps_v: b.eps_v },
+            contact: ContactRecord { mu_s: self.model.contact.mu_s.lo(), patch_radius: self.model.contact.patch_radius.lo(), normal_margin: self.settings.normal_margin },
+            obstacles: self.obstacles.clone(),
+            intervals,
+            solver: SolverRecord { name: self.solver.name().into(), status: outcome.status.clone(), iterations: outcome.iterations },
+            timings: Timings { reach: t_reach, optimise: t_opt, total },
+            digest: String::new(),
+        }
+        .seal();
+        let plan = accepted.map(|(k, _)| Plan::new(start.clone(), k, plan_settings));
+        Ok(IterationOutcome { plan, certificate, rejection: if decision == "brake" { rejection } else { None } })
+    }
+}

@@ -1,0 +1,13 @@
+//! Layer 8: trajectory optimisation (Alg. 2), the receding-horizon loop with
+//! braking (Alg. 3), and the ARMOUR baseline (the same planner without the
+//! contact constraints).
+
+mod iteration;
+mod problem;
+mod receding;
+mod solver;
+
+pub use iteration::{IterationOutcome, Method, Planner, PlannerSettings};
+pub use problem::{wrap_angle, Objective, PlanningProblem, Rejection};
+pub use receding::{at_goal, run_trial, Executor, NominalExecutor, Outcome, TrialRecord, TrialSettings, WaypointSource};
+pub use solver::{OpenSolver, Solver, SolverOutcome};

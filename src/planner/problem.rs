@@ -1,0 +1,205 @@
+//! One planning iteration's optimisation problem (MATH §8, WAITR Alg. 2):
+//!
+//! `min_{k ∈ [−1, 1]^n} ‖wrap(q_d(t_p; k) − q_waypoint)‖²` subject to every
+//! constraint of the iteration `≤ 0`, each a cheap polynomial in `k` built
+//! from the reachable sets (no set work happens here).
+//!
+//! The optimiser sees the constraints tightened by `solver_margin` (so that
+//! an iterate that nearly satisfies them usually passes the rigorous check);
+//! acceptance is decided only by [`PlanningProblem::certify`], which
+//! re-evaluates every bound in interval arithmetic at the candidate `k`.
+
+use crate::certificate::{Bound, IntervalBounds};
+use crate::constraints::{CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
+use crate::trajectory::{poly3, DesiredState, PlanSettings, A, B, C};
+
+/// The objective's ingredients.
+#[derive(Clone, Debug)]
+pub struct Objective {
+    pub start: DesiredState,
+    pub plan: PlanSettings,
+    pub waypoint: Vec<f64>,
+    /// Joints without position limits: differences are wrapped to `(−π, π]`.
+    pub continuous: Vec<bool>,
+}
+
+/// `x` wrapped to `(−π, π]`.
+pub fn wrap_angle(x: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let y = x.rem_euclid(two_pi);
+    if y > std::f64::consts::PI {
+        y - two_pi
+    } else {
+        y
+    }
+}
+
+impl Objective {
+    /// Cost and gradient: `q_d(t_p; k) = base + η ∘ k · c(t_p/t_f)`.
+    pub fn cost_grad(&self, k: &[f64], grad: Option<&mut [f64]>) -> f64 {
+        let tf = self.plan.t_f;
+        let s = (self.plan.t_p / tf).clamp(0.0, 1.0);
+        let (a, b, c) = (poly3(&A, s).0, poly3(&B, s).0, poly3(&C, s).0);
+        let mut cost = 0.0;
+        let mut g = grad;
+        for j in 0..k.len() {
+            let q = self.start.q[j] + self.start.qd[j] * tf * a + self.start.qdd[j] * tf * tf * b + self.plan.eta[j] * k[j] * c;
+            let mut d = q - self.waypoint[j];
+            if self.continuous[j] {
+                d = wrap_angle(d);
+            }
+            cost += d * d;
+            if let Some(g) = g.as_deref_mut() {
+                g[j] = 2.0 * d * self.plan.eta[j] * c;
+            }
+        }
+        cost
+    }
+}
+
+/// The constraints of one iteration.
+#[derive(Clone, Debug)]
+pub struct PlanningProblem {
+    pub objective: Objective,
+    /// Empty for the ARMOUR baseline.
+    pub contact: Vec<ContactConstraint>,
+    pub limits: Vec<LimitConstraint>,
+    pub collision: CollisionSet,
+    /// Tightening the optimiser works with (its constraints are `h + margin ≤ 0`).
+    pub solver_margin: f64,
+}
+
+/// Why a candidate `k` was not certified.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rejection {
+    pub family: &'static str,
+    pub interval: usize,
+    pub upper: f64,
+}
+
+impl PlanningProblem {
+    pub fn dof(&self) -> usize {
+        self.objective.start.q.len()
+    }
+
+    /// Number of scalar constraints the optimiser sees.
+    pub fn constraint_count(&self) -> usize {
+        3 * self.contact.len() + self.limits.len() + self.collision.len()
+    }
+
+    /// Every constraint value (tightened by `solver_margin`) and, if asked,
+    /// its gradient, in a fixed order: contact (sep, slip, tip per interval),
+    /// limits, collision. `grads` is `count × n`, row-major.
+    pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], mut grads: Option<&mut [f64]>) {
+        let n = k.len();
+        let m = self.solver_margin;
+        let mut row = 0;
+        let mut cg = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        for c in &self.contact {
+            let v = c.eval(k, grads.as_ref().map(|_| &mut cg));
+            for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
+                values[row + i] = x + m;
+                if let Some(g) = grads.as_deref_mut() {
+                    g[(row + i) * n..(row + i + 1) * n].copy_from_slice(&cg[i]);
+                }
+            }
+            row += 3;
+        }
+        let mut lg = vec![0.0; n];
+        for l in &self.limits {
+            let v = l.eval(k, &mut lg);
+            // Torque limits in N·m, the rest in rad or rad/s: scale torques
+            // to the same order as the others for the penalty.
+            let scale = if l.kind == LimitKind::Torque { 0.1 } else { 1.0 };
+            values[row] = scale * v + m;
+            if let Some(g) = grads.as_deref_mut() {
+                for j in 0..n {
+                    g[row * n + j] = scale * lg[j];
+                }
+            }
+            row += 1;
+        }
+        for (centre, cons) in &self.collision.groups {
+            let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval(k));
+            for con in cons {
+                let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
+                let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
+                for (nrm, d) in &con.facets {
+                    let dot = nrm[0] * rel[0] + nrm[1] * rel[1] + nrm[2] * rel[2];
+                    if dot.abs() - d > best {
+                        best = dot.abs() - d;
+                        dir = nrm.map(|x| x * dot.signum());
+                    }
+                }
+                // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
+                values[row] = -10.0 * best + m;
+                if let Some(g) = grads.as_deref_mut() {
+                    let out = &mut g[row * n..(row + 1) * n];
+                    out.iter_mut().for_each(|x| *x = 0.0);
+                    for c in 0..3 {
+                        centre[c].add_grad(k, -10.0 * dir[c], out);
+                    }
+                }
+                row += 1;
+            }
+        }
+        debug_assert_eq!(row, self.constraint_count());
+    }
+
+    /// Rigorous per-interval bounds at `k`, or the first constraint that is
+    /// not certainly satisfied. Every value is an interval-arithmetic upper
+    /// bound of the constraint over the interval's reachable set.
+    ///
+    /// # Errors
+    /// The first family/interval whose sound upper bound is not `< 0`.
+    ///
+    /// # Panics
+    /// If `k` is outside `[−1, 1]^n`.
+    #[track_caller]
+    pub fn certify(&self, k: &[f64]) -> Result<Vec<IntervalBounds>, Rejection> {
+        assert!(k.iter().all(|x| (-1.0..=1.0).contains(x)), "certify: k outside [-1, 1]");
+        let n_t = self.objective.plan.n_t;
+        let tf = self.objective.plan.t_f;
+        let dt = tf / n_t as f64;
+        let mut out: Vec<IntervalBounds> = (0..n_t)
+            .map(|i| IntervalBounds { t: [i as f64 * dt, (i + 1) as f64 * dt], separation: None, slip: None, tip: None, collision: None, joint_position: None, joint_velocity: None, torque: None })
+            .collect();
+        let raise = |slot: &mut Option<Bound>, upper: f64| {
+            let u = slot.map_or(upper, |b| b.upper.max(upper));
+            *slot = Some(Bound::new(u));
+        };
+        for c in &self.contact {
+            let v = c.sound_upper(k);
+            let ib = &mut out[c.interval];
+            ib.t = [c.t.lo(), c.t.hi()];
+            raise(&mut ib.separation, v.sep);
+            raise(&mut ib.slip, v.slip);
+            raise(&mut ib.tip, v.tip);
+        }
+        for l in &self.limits {
+            let v = l.sound_upper(k);
+            let ib = &mut out[l.interval];
+            match l.kind {
+                LimitKind::PositionUpper | LimitKind::PositionLower => raise(&mut ib.joint_position, v),
+                LimitKind::Velocity => raise(&mut ib.joint_velocity, v),
+                LimitKind::Torque => raise(&mut ib.torque, v),
+            }
+        }
+        for (_, cons) in &self.collision.groups {
+            for con in cons {
+                raise(&mut out[con.interval].collision, con.sound_upper(k));
+            }
+        }
+        // A NaN bound is never a proof: `!(u < 0)` rejects it.
+        for (i, ib) in out.iter().enumerate() {
+            for (family, b) in crate::certificate::FAMILIES.iter().zip(ib.families()) {
+                if let Some(b) = b {
+                    if !(b.upper < 0.0) {
+                        return Err(Rejection { family, interval: i, upper: b.upper });
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}

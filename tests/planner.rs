@@ -1,0 +1,233 @@
+//! End-to-end tests of the planner (Alg. 2 and 3): goals are reached in free
+//! space, an obstacle wall ends in a safe stop, a solver timeout brakes, every
+//! accepted plan's certificate has all bounds below zero, and a rejected
+//! candidate is never certified.
+
+use waitr::certificate::Certificate;
+use waitr::constraints::BoxObstacle;
+use waitr::control::{Gains, TrackingBounds};
+use waitr::dynamics::{eigen_bounds_cached, frame_poses, object_wrench, EigenBoundOptions, RneaInput};
+use waitr::model::{builtin, Model};
+use waitr::planner::*;
+use waitr::spatial::Float;
+use waitr::trajectory::DesiredState;
+
+fn bounds(model: &Model) -> TrackingBounds {
+    let (eig, _) = eigen_bounds_cached(model, None, &EigenBoundOptions::default()).unwrap();
+    TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).unwrap()
+}
+
+fn tilt(model: &Model, q: &[f64]) -> f64 {
+    let p = model.nominal_params(&Float);
+    let z = vec![0.0; 7];
+    let (f, _) = object_wrench(&Float, model, &p, &RneaInput { q, qd: &z, qd_aux: None, qdd: &z, gravity: true });
+    (f[0] * f[0] + f[1] * f[1]).sqrt() / f[2].max(1e-9)
+}
+
+/// Level the tray by coordinate descent on the wrist joints 5 and 6.
+fn level(model: &Model, mut q: Vec<f64>) -> Vec<f64> {
+    let mut step = 0.2;
+    while step > 1e-7 {
+        let mut improved = false;
+        for j in [4usize, 5] {
+            for s in [-step, step] {
+                let mut c = q.clone();
+                c[j] += s;
+                if tilt(model, &c) < tilt(model, &q) {
+                    q = c;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step /= 2.0;
+        }
+    }
+    q
+}
+
+fn straight_line(step: f64) -> impl FnMut(&[f64], &[f64]) -> Vec<f64> {
+    move |q: &[f64], g: &[f64]| {
+        let d = q.iter().zip(g).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+        let f = if d > step { step / d } else { 1.0 };
+        q.iter().zip(g).map(|(a, b)| a + f * (b - a)).collect()
+    }
+}
+
+fn planner(model: &Model, method: Method, obstacles: Vec<BoxObstacle>) -> Planner<'_> {
+    let mut s = PlannerSettings::for_model(model, method);
+    // Tests run beside other tests: a generous wall-clock cap keeps them deterministic.
+    s.time_limit = Some(std::time::Duration::from_secs(30));
+    Planner::new(model, bounds(model), s, obstacles)
+}
+
+/// Every plan certificate's bounds are all below zero, every certificate
+/// round-trips through its JSON line with a matching digest.
+fn check_certificates(certs: &[Certificate]) -> usize {
+    let mut bounds = 0;
+    for c in certs {
+        let back = Certificate::from_line(&c.to_line(), "test", c.iteration + 1).unwrap();
+        assert_eq!(&back, c);
+        if c.decision == "plan" {
+            assert_eq!(c.intervals.len(), c.n_t);
+            for ib in &c.intervals {
+                for b in ib.families().into_iter().flatten() {
+                    assert!(b.upper < 0.0 && b.margin == -b.upper, "iteration {}: bound {b:?}", c.iteration);
+                    bounds += 1;
+                }
+            }
+        }
+    }
+    bounds
+}
+
+#[test]
+fn planner_reaches_a_goal_in_free_space_with_every_iteration_certified() {
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let goal = level(&model, vec![0.25, -0.35, 0.1, -1.35, 0.0, 0.5, 0.0]);
+    let p = planner(&model, Method::Waitr, vec![]);
+    let mut exec = NominalExecutor::default();
+    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut exec, &TrialSettings::default()).unwrap();
+    assert_eq!(rec.outcome, Outcome::Goal, "{:?}", rec.stop_reason);
+    assert_eq!(rec.certificates.len(), rec.plans.len());
+    let n = check_certificates(&rec.certificates);
+    eprintln!("goal after {} iterations, {n} certified bounds", rec.plans.len());
+    assert!(n >= rec.plans.len() * 128 * 6);
+    // Chained: each plan starts at the previous plan's desired state at t_p.
+    for w in rec.plans.windows(2) {
+        let (q, qd, qdd) = w[0].eval(1.0);
+        assert_eq!(w[1].start, DesiredState { q, qd, qdd });
+    }
+    // The last plan comes to rest within the goal tolerance.
+    let last = rec.plans.last().unwrap();
+    assert!(at_goal(&last.eval(last.t_f).0, &goal, &[false; 7], std::f64::consts::PI / 30.0));
+}
+
+#[test]
+fn planner_solver_timeout_brakes_and_stops_safely() {
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let goal = level(&model, vec![0.5, -0.3, 0.1, -1.3, 0.0, 0.5, 0.0]);
+    let mut s = PlannerSettings::for_model(&model, Method::Waitr);
+    // No time at all: the first iteration cannot certify anything.
+    s.time_limit = Some(std::time::Duration::ZERO);
+    let p = Planner::new(&model, bounds(&model), s, vec![]);
+    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut NominalExecutor::default(), &TrialSettings::default()).unwrap();
+    assert_eq!(rec.outcome, Outcome::SafeStop);
+    assert_eq!(rec.certificates.len(), 1);
+    let c = &rec.certificates[0];
+    assert_eq!((c.decision.as_str(), c.k.is_none(), c.intervals.len()), ("brake", true, 0));
+    assert!(rec.plans.is_empty());
+    check_certificates(&rec.certificates);
+}
+
+/// Obstacles placed by `at(angle)` around the base's z axis, at the first
+/// angle (from 0, in steps of 0.005 rad) where they clear the arm at `q`,
+/// plus `extra`.
+/// The sign is that of the tray's motion about z when joint 1 increases.
+fn first_clear(model: &Model, q: &[f64], extra: f64, at: impl Fn(f64) -> Vec<BoxObstacle>) -> Vec<BoxObstacle> {
+    let azimuth = |q: &[f64]| {
+        let p = frame_poses(model, q).last().unwrap().p;
+        p[1].atan2(p[0])
+    };
+    let mut moved = q.to_vec();
+    moved[0] += 0.01;
+    let sign = (azimuth(&moved) - azimuth(q)).signum();
+    let mut a = 0.0;
+    while !waitr::constraints::obstacles_overlapping(model, q, &at(sign * a)).is_empty() {
+        a += 0.005;
+        assert!(a < 1.0, "no clear placement");
+    }
+    at(sign * (a + extra))
+}
+
+fn rotated_z(p: [f64; 3], a: f64) -> [f64; 3] {
+    [p[0] * a.cos() - p[1] * a.sin(), p[0] * a.sin() + p[1] * a.cos(), p[2]]
+}
+
+/// A wall of boxes just ahead of the tray, across the path of joint 1.
+fn wall(model: &Model, q: &[f64]) -> Vec<BoxObstacle> {
+    let tray = frame_poses(model, q).last().unwrap().p;
+    first_clear(model, q, 0.05, |a| (0..9).map(|i| BoxObstacle::axis_aligned(rotated_z([tray[0], tray[1], tray[2] - 0.6 + 0.15 * i as f64], a), [0.08, 0.08, 0.08])).collect())
+}
+
+#[test]
+fn planner_stops_safely_before_an_obstacle_wall() {
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let goal = level(&model, vec![0.6, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let obstacles = wall(&model, &start);
+    assert!(waitr::constraints::obstacles_overlapping(&model, &start, &obstacles).is_empty(), "the wall must not touch the start");
+    let p = planner(&model, Method::Waitr, obstacles.clone());
+    let mut settings = TrialSettings::default();
+    settings.max_iterations = 25;
+    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut NominalExecutor::default(), &settings).unwrap();
+    assert_eq!(rec.outcome, Outcome::SafeStop, "{:?}", rec.stop_reason);
+    check_certificates(&rec.certificates);
+    // Whatever was executed (each plan to t_p, the last to rest) misses the wall
+    // at the desired configurations, densely sampled.
+    let mut checked = 0;
+    for (i, plan) in rec.plans.iter().enumerate() {
+        let end = if i + 1 == rec.plans.len() { plan.t_f } else { 1.0 };
+        for s in 0..=200 {
+            let q = plan.eval(end * s as f64 / 200.0).0;
+            assert!(waitr::constraints::obstacles_overlapping(&model, &q, &obstacles).is_empty(), "plan {i} hits the wall");
+            checked += 1;
+        }
+    }
+    eprintln!("wall: safe stop after {} plans ({:?}); {checked} configurations checked", rec.plans.len(), rec.stop_reason);
+    assert!(checked > 0);
+}
+
+#[test]
+fn planner_never_certifies_a_rejected_candidate() {
+    // An obstacle that the plan k = 1 on joint 1 sweeps through but k = −1 avoids:
+    // certify must reject the first and may accept the second.
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let mut end = start.clone();
+    end[0] += std::f64::consts::PI / 72.0;
+    let tray = frame_poses(&model, &start).last().unwrap().p;
+    // Clear of the arm's reachable set at the start (tracking error
+    // included: ε_p on 7 joints moves the tray by centimetres), but close
+    // enough that the sweep of k_1 = 1 toward it cannot be certified.
+    let ob = first_clear(&model, &start, 0.06, |a| vec![BoxObstacle::axis_aligned(rotated_z(tray, a), [0.01, 0.01, 0.01])]);
+    let p = planner(&model, Method::Waitr, ob);
+    let problem = p.problem(&DesiredState::at_rest(start.clone()), &end).unwrap();
+    let mut hit = vec![0.0; 7];
+    hit[0] = 1.0;
+    let r = problem.certify(&hit).unwrap_err();
+    assert_eq!(r.family, "collision");
+    let mut away = vec![0.0; 7];
+    away[0] = -1.0;
+    let kept = problem.certify(&away);
+    assert!(kept.is_ok(), "moving away is certified: {kept:?}");
+    // The ARMOUR problem has no contact constraints, WAITR's has 128 × 3.
+    let a = planner(&model, Method::Armour, vec![]).problem(&DesiredState::at_rest(start.clone()), &end).unwrap();
+    let w = planner(&model, Method::Waitr, vec![]).problem(&DesiredState::at_rest(start), &end).unwrap();
+    assert_eq!((a.contact.len(), w.contact.len()), (0, 128));
+}
+
+#[test]
+fn planner_objective_gradient_matches_finite_differences() {
+    let model = builtin();
+    let start = DesiredState { q: vec![0.1, -0.4, 0.2, -1.4, 0.1, 0.4, 3.0], qd: vec![0.05; 7], qdd: vec![-0.02; 7] };
+    let mut plan = waitr::trajectory::PlanSettings::for_joints(7);
+    plan.t_p = 1.0;
+    let obj = Objective { start, plan, waypoint: vec![0.2, -0.3, 0.1, -1.3, 0.0, 0.5, -3.0], continuous: vec![false, false, false, false, false, false, true] };
+    let k = [0.3, -0.2, 0.9, -0.7, 0.1, 0.5, -0.4];
+    let mut g = [0.0; 7];
+    obj.cost_grad(&k, Some(&mut g));
+    for j in 0..7 {
+        let h = 1e-6;
+        let (mut a, mut b) = (k, k);
+        a[j] += h;
+        b[j] -= h;
+        let fd = (obj.cost_grad(&a, None) - obj.cost_grad(&b, None)) / (2.0 * h);
+        assert!((fd - g[j]).abs() <= 1e-6 * (1.0 + fd.abs()), "joint {j}: {fd} vs {}", g[j]);
+    }
+    // The continuous joint wraps: 3.0 → −3.0 is 0.28 rad apart, not 6.
+    let c = obj.cost_grad(&[0.0; 7], None);
+    assert!(c < 1.0, "wrapped cost {c}");
+}
