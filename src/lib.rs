@@ -15,7 +15,9 @@ pub mod control;
 pub mod reach;
 pub mod constraints;
 pub mod certificate;
+pub mod planner;
 pub mod sim;
+pub mod experiment;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

@@ -24,6 +24,8 @@ enum Command {
     CertifyModel(waitr::cli::certify_model::CertifyModelArgs),
     /// Per time interval: contact-wrench enclosures at a plan k and the contact constraint bounds.
     Reach(waitr::cli::reach::ReachArgs),
+    /// A random world: start, goal and box obstacles (JSON).
+    World(waitr::cli::world::WorldArgs),
     /// Inspect a model.
     Model {
         #[command(subcommand)]
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Reach(a) => waitr::cli::reach::run(&a),
+        Command::World(a) => waitr::cli::world::run(&a),
         Command::Model { what: ModelCommand::Show(a) } => waitr::cli::model_show::run(&a),
     }
 }

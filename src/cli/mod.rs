@@ -7,3 +7,4 @@ pub mod dynamics;
 pub mod experiment;
 pub mod model_show;
 pub mod reach;
+pub mod world;

@@ -1,5 +1,9 @@
 //! Layer 9: closed-loop simulation of the true system.
 
 mod closed_loop;
+pub mod monitor;
+pub mod true_params;
 
 pub use closed_loop::{chain_desired, simulate_chain, StepRecord};
+pub use monitor::{check_state, true_contact_wrench, ViolationKind};
+pub use true_params::{sample_true_system, TrueParameters, TrueSystem};

@@ -1,0 +1,3 @@
+//! Layer 8: planning.
+
+pub mod hlp;
