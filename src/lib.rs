@@ -17,6 +17,7 @@ pub mod constraints;
 pub mod certificate;
 pub mod planner;
 pub mod sim;
+pub mod experiment;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

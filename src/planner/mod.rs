@@ -1,7 +1,8 @@
 //! Layer 8: trajectory optimisation (Alg. 2), the receding-horizon loop with
-//! braking (Alg. 3), and the ARMOUR baseline (the same planner without the
-//! contact constraints).
+//! braking (Alg. 3), the ARMOUR baseline (the same planner without the
+//! contact constraints), and the high-level planners.
 
+pub mod hlp;
 mod iteration;
 mod problem;
 mod receding;
