@@ -30,6 +30,10 @@ impl Error {
         Self::new(ErrorKind::Domain, message)
     }
 
+    pub fn io(message: impl Into<String>) -> Self {
+        Error::new(ErrorKind::Io, message)
+    }
+
     pub fn input(message: impl Into<String>) -> Self {
         Self::new(ErrorKind::Input, message)
     }

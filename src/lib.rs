@@ -18,6 +18,7 @@ pub mod certificate;
 pub mod planner;
 pub mod sim;
 pub mod experiment;
+pub mod report;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

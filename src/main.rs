@@ -12,12 +12,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The paper's experiment (Table II). Not built yet: prints what the toolkit has so far.
-    Experiment {
-        /// Print one JSON document instead of text.
-        #[arg(long)]
-        json: bool,
-    },
+    /// The paper's experiment (Table II): random worlds, all methods, simulated on the true system.
+    Experiment(waitr::cli::experiment::ExperimentArgs),
+    /// Merge experiment shards into the files one run writes.
+    Merge(waitr::cli::experiment::MergeArgs),
+    /// One trial on a world: plan, simulate, write certificates, trajectory and summary.
+    Plan(waitr::cli::plan::PlanArgs),
     /// Torques, mass matrix and contact wrench at one state (numeric).
     Dynamics(waitr::cli::dynamics::DynamicsArgs),
     /// Certified mass-matrix eigenvalue bounds and the tracking bounds they give.
@@ -55,7 +55,9 @@ fn main() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Experiment { json } => waitr::cli::experiment::run(json),
+        Command::Experiment(a) => waitr::cli::experiment::run(&a),
+        Command::Merge(a) => waitr::cli::experiment::run_merge(&a),
+        Command::Plan(a) => waitr::cli::plan::run(&a),
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Reach(a) => waitr::cli::reach::run(&a),

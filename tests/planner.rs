@@ -8,6 +8,7 @@ use waitr::constraints::BoxObstacle;
 use waitr::control::{Gains, TrackingBounds};
 use waitr::dynamics::{eigen_bounds_cached, frame_poses, object_wrench, EigenBoundOptions, RneaInput};
 use waitr::model::{builtin, Model};
+use waitr::planner::hlp::StraightLine;
 use waitr::planner::*;
 use waitr::spatial::Float;
 use waitr::trajectory::DesiredState;
@@ -46,14 +47,6 @@ fn level(model: &Model, mut q: Vec<f64>) -> Vec<f64> {
     q
 }
 
-fn straight_line(step: f64) -> impl FnMut(&[f64], &[f64]) -> Vec<f64> {
-    move |q: &[f64], g: &[f64]| {
-        let d = q.iter().zip(g).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
-        let f = if d > step { step / d } else { 1.0 };
-        q.iter().zip(g).map(|(a, b)| a + f * (b - a)).collect()
-    }
-}
-
 fn planner(model: &Model, method: Method, obstacles: Vec<BoxObstacle>) -> Planner<'_> {
     let mut s = PlannerSettings::for_model(model, method);
     // Tests run beside other tests: a generous wall-clock cap keeps them deterministic.
@@ -88,7 +81,7 @@ fn planner_reaches_a_goal_in_free_space_with_every_iteration_certified() {
     let goal = level(&model, vec![0.25, -0.35, 0.1, -1.35, 0.0, 0.5, 0.0]);
     let p = planner(&model, Method::Waitr, vec![]);
     let mut exec = NominalExecutor::default();
-    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut exec, &TrialSettings::default()).unwrap();
+    let rec = run_trial(&p, &start, &goal, &mut StraightLine::new(&model, 0.1), &mut exec, &TrialSettings::default()).unwrap();
     assert_eq!(rec.outcome, Outcome::Goal, "{:?}", rec.stop_reason);
     assert_eq!(rec.certificates.len(), rec.plans.len());
     let n = check_certificates(&rec.certificates);
@@ -113,7 +106,7 @@ fn planner_solver_timeout_brakes_and_stops_safely() {
     // No time at all: the first iteration cannot certify anything.
     s.time_limit = Some(std::time::Duration::ZERO);
     let p = Planner::new(&model, bounds(&model), s, vec![]);
-    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut NominalExecutor::default(), &TrialSettings::default()).unwrap();
+    let rec = run_trial(&p, &start, &goal, &mut StraightLine::new(&model, 0.1), &mut NominalExecutor::default(), &TrialSettings::default()).unwrap();
     assert_eq!(rec.outcome, Outcome::SafeStop);
     assert_eq!(rec.certificates.len(), 1);
     let c = &rec.certificates[0];
@@ -162,7 +155,7 @@ fn planner_stops_safely_before_an_obstacle_wall() {
     let p = planner(&model, Method::Waitr, obstacles.clone());
     let mut settings = TrialSettings::default();
     settings.max_iterations = 25;
-    let rec = run_trial(&p, &start, &goal, &mut straight_line(0.1), &mut NominalExecutor::default(), &settings).unwrap();
+    let rec = run_trial(&p, &start, &goal, &mut StraightLine::new(&model, 0.1), &mut NominalExecutor::default(), &settings).unwrap();
     assert_eq!(rec.outcome, Outcome::SafeStop, "{:?}", rec.stop_reason);
     check_certificates(&rec.certificates);
     // Whatever was executed (each plan to t_p, the last to rest) misses the wall
@@ -211,7 +204,6 @@ fn planner_never_certifies_a_rejected_candidate() {
 
 #[test]
 fn planner_objective_gradient_matches_finite_differences() {
-    let model = builtin();
     let start = DesiredState { q: vec![0.1, -0.4, 0.2, -1.4, 0.1, 0.4, 3.0], qd: vec![0.05; 7], qdd: vec![-0.02; 7] };
     let mut plan = waitr::trajectory::PlanSettings::for_joints(7);
     plan.t_p = 1.0;

@@ -43,9 +43,30 @@ pub struct Bound {
     pub margin: f64,
 }
 
+/// `x` rounded up to 7 significant decimal digits (still an upper bound, and
+/// short in JSON); non-finite values are kept.
+fn round_up_digits(x: f64) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    let s = format!("{x:.6e}");
+    let y: f64 = s.parse().expect("formatted float parses");
+    if y >= x {
+        return y;
+    }
+    // One unit in the 7th digit above `y`.
+    let exp: i32 = s.split('e').nth(1).and_then(|e| e.parse().ok()).expect("exponent");
+    let bumped = format!("{:.6e}", y + 10f64.powi(exp - 6));
+    let z: f64 = bumped.parse().expect("formatted float parses");
+    if z >= x { z } else { x }
+}
+
 impl Bound {
+    /// The bound, rounded up to 7 significant digits (sound: only larger),
+    /// and its margin `−upper` (exact negation).
     pub fn new(upper: f64) -> Self {
-        Bound { upper, margin: -upper }
+        let u = round_up_digits(upper);
+        Bound { upper: u, margin: -u }
     }
 }
 

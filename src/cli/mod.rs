@@ -6,5 +6,6 @@ pub mod certify_model;
 pub mod dynamics;
 pub mod experiment;
 pub mod model_show;
+pub mod plan;
 pub mod reach;
 pub mod world;

@@ -10,5 +10,5 @@ mod solver;
 
 pub use iteration::{IterationOutcome, Method, Planner, PlannerSettings};
 pub use problem::{wrap_angle, Objective, PlanningProblem, Rejection};
-pub use receding::{at_goal, run_trial, Executor, NominalExecutor, Outcome, TrialRecord, TrialSettings, WaypointSource};
+pub use receding::{at_goal, run_trial, Executor, NominalExecutor, Outcome, TrialRecord, TrialSettings};
 pub use solver::{OpenSolver, Solver, SolverOutcome};

@@ -5,6 +5,7 @@
 //! and the trial ends with a safe stop. When a certified plan comes to rest
 //! within the goal tolerance, it is executed to rest and the trial ends.
 
+use super::hlp::HighLevelPlanner;
 use super::iteration::Planner;
 use crate::certificate::Certificate;
 use crate::error::Result;
@@ -28,17 +29,6 @@ impl Executor for NominalExecutor {
     fn execute(&mut self, _plan: &Plan, from: f64, to: f64) -> std::result::Result<(), (String, f64)> {
         self.time += to - from;
         Ok(())
-    }
-}
-
-/// Where the trial's waypoints come from.
-pub trait WaypointSource {
-    fn waypoint(&mut self, q: &[f64], goal: &[f64]) -> Vec<f64>;
-}
-
-impl<F: FnMut(&[f64], &[f64]) -> Vec<f64>> WaypointSource for F {
-    fn waypoint(&mut self, q: &[f64], goal: &[f64]) -> Vec<f64> {
-        self(q, goal)
     }
 }
 
@@ -92,7 +82,7 @@ pub fn at_goal(q: &[f64], goal: &[f64], continuous: &[bool], tol: f64) -> bool {
 ///
 /// # Errors
 /// Planner errors (bad lengths, no object); violations are outcomes, not errors.
-pub fn run_trial(planner: &Planner<'_>, start: &[f64], goal: &[f64], hlp: &mut dyn WaypointSource, exec: &mut dyn Executor, settings: &TrialSettings) -> Result<TrialRecord> {
+pub fn run_trial(planner: &Planner<'_>, start: &[f64], goal: &[f64], hlp: &mut dyn HighLevelPlanner, exec: &mut dyn Executor, settings: &TrialSettings) -> Result<TrialRecord> {
     let n = planner.model.dof();
     let continuous: Vec<bool> = planner.model.joints.iter().map(|j| j.position_limit.is_none()).collect();
     let t_p = planner.settings.reach.plan.t_p;

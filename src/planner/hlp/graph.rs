@@ -74,7 +74,7 @@ pub struct Roadmap {
 pub const ROADMAP_FORMAT: &str = "waitr-roadmap/1";
 
 /// Facts about a roadmap and how it was obtained.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GraphStats {
     pub nodes: usize,
     pub edges: usize,
