@@ -223,3 +223,51 @@ fn planner_objective_gradient_matches_finite_differences() {
     let c = obj.cost_grad(&[0.0; 7], None);
     assert!(c < 1.0, "wrapped cost {c}");
 }
+
+#[test]
+fn planner_constraint_gradients_match_finite_differences() {
+    // Every watched constraint row against central differences, at random k
+    // away from kinks (rows whose one-sided slopes disagree are skipped and
+    // counted; most rows are smooth at a random point).
+    use rand::{Rng, SeedableRng};
+    let model = builtin();
+    let start = DesiredState { q: level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), qd: vec![0.05, -0.04, 0.03, 0.05, -0.02, 0.01, 0.02], qdd: vec![0.02; 7] };
+    let tray = frame_poses(&model, &start.q).last().unwrap().p;
+    let ob = first_clear(&model, &start.q, 0.08, |a| vec![BoxObstacle::axis_aligned(rotated_z(tray, a), [0.03, 0.03, 0.03])]);
+    let p = planner(&model, Method::Waitr, ob);
+    let mut problem = p.problem(&start, &start.q).unwrap();
+    // Every row, including those the optimiser never needs to see here.
+    problem.watched_contact = (0..problem.contact.len()).collect();
+    problem.watched_limits = (0..problem.limits.len()).collect();
+    let (m, n) = (problem.constraint_count(), 7);
+    assert!(!problem.contact.is_empty() && !problem.collision.is_empty(), "the test needs contact and collision rows");
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut checked, mut kinks) = (0usize, 0usize);
+    for _ in 0..5 {
+        let k: Vec<f64> = (0..n).map(|_| r.gen_range(-0.9..0.9)).collect();
+        let (mut v, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
+        problem.eval_constraints(&k, &mut v, Some(&mut jac));
+        let h = 1e-6;
+        for j in 0..n {
+            let (mut a, mut b) = (k.clone(), k.clone());
+            a[j] += h;
+            b[j] -= h;
+            let (mut va, mut vb) = (vec![0.0; m], vec![0.0; m]);
+            problem.eval_constraints(&a, &mut va, None);
+            problem.eval_constraints(&b, &mut vb, None);
+            for row in 0..m {
+                let (fwd, bwd) = ((va[row] - v[row]) / h, (v[row] - vb[row]) / h);
+                let scale = 1.0 + fwd.abs().max(bwd.abs());
+                if (fwd - bwd).abs() > 1e-3 * scale {
+                    kinks += 1;
+                    continue;
+                }
+                let fd = (va[row] - vb[row]) / (2.0 * h);
+                assert!((fd - jac[row * n + j]).abs() <= 1e-4 * scale, "row {row}, k_{j}: analytic {} vs {fd}", jac[row * n + j]);
+                checked += 1;
+            }
+        }
+    }
+    eprintln!("constraint gradients: {checked} entries checked, {kinks} at kinks skipped ({m} rows)");
+    assert!(checked > 10 * kinks && checked > 1000);
+}

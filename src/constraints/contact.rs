@@ -225,7 +225,16 @@ impl ContactConstraint {
     #[track_caller]
     pub fn sound_upper(&self, k: &[f64]) -> ContactValues {
         assert!(k.iter().all(|x| (-1.0..=1.0).contains(x)), "sound_upper: k outside [-1, 1]");
-        let comp = |c: &Component| c.poly.eval_interval(k) + Interval::new(-c.radius, c.radius).unwrap();
+        self.upper_from(|c| c.poly.eval_interval(k) + Interval::new(-c.radius, c.radius).unwrap())
+    }
+
+    /// Rigorous upper bounds of the three constraints over every `k` of
+    /// `[−1, 1]^n` at once (a constraint below zero here can never be active).
+    pub fn upper_over_all_k(&self) -> ContactValues {
+        self.upper_from(|c| c.poly.range() + Interval::new(-c.radius, c.radius).unwrap())
+    }
+
+    fn upper_from(&self, comp: impl Fn(&Component) -> Interval) -> ContactValues {
         let (fx, fy, fz, nx, ny) = (comp(&self.fx), comp(&self.fy), comp(&self.fz), comp(&self.nx), comp(&self.ny));
         // inf f_z² over f_z ≥ lo is max(0, lo)².
         let z2_lo = Interval::point(fz.lo().max(0.0)).sqr();

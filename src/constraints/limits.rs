@@ -53,7 +53,15 @@ impl LimitConstraint {
 
     /// Rigorous upper bound at `k`.
     pub fn sound_upper(&self, k: &[f64]) -> f64 {
-        let p = self.comp.poly.eval_interval(k);
+        self.upper_from(self.comp.poly.eval_interval(k))
+    }
+
+    /// Rigorous upper bound over every `k` of `[−1, 1]^n` at once.
+    pub fn upper_over_all_k(&self) -> f64 {
+        self.upper_from(self.comp.poly.range())
+    }
+
+    fn upper_from(&self, p: Interval) -> f64 {
         let r = Interval::point(self.comp.radius) + Interval::point(self.offset);
         let v = match self.kind {
             LimitKind::PositionUpper => p + r,

@@ -90,7 +90,7 @@ impl<'a> Planner<'a> {
         let limits = reach.intervals.iter().flat_map(|r| limit_constraints(model, r)).collect();
         let collision = CollisionSet::new(reach.intervals.iter().flat_map(|r| r.occupancy.iter()), &self.obstacles);
         let objective = Objective { start: start.clone(), plan: self.settings.reach.plan.clone(), waypoint: waypoint.to_vec(), continuous: model.joints.iter().map(|j| j.position_limit.is_none()).collect() };
-        Ok(PlanningProblem { objective, contact, limits, collision, solver_margin: self.settings.solver_margin })
+        Ok(PlanningProblem::new(objective, contact, limits, collision, self.settings.solver_margin))
     }
 
     /// Plan from the desired state `start` toward `waypoint`, warm-started at `warm`.

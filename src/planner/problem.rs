@@ -67,6 +67,11 @@ pub struct PlanningProblem {
     pub collision: CollisionSet,
     /// Tightening the optimiser works with (its constraints are `h + margin ≤ 0`).
     pub solver_margin: f64,
+    /// Indices of the contact and limit constraints the optimiser sees: those
+    /// that are not below `−solver_margin` for every `k` (the others can
+    /// never be active; `certify` still checks all of them).
+    pub watched_contact: Vec<usize>,
+    pub watched_limits: Vec<usize>,
 }
 
 /// Why a candidate `k` was not certified.
@@ -78,24 +83,37 @@ pub struct Rejection {
 }
 
 impl PlanningProblem {
+    /// The problem, with the constraints that cannot become active for any
+    /// `k` left out of the optimiser's view.
+    pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
+        let watched_contact = (0..contact.len())
+            .filter(|&i| {
+                let v = contact[i].upper_over_all_k();
+                !(v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin)
+            })
+            .collect();
+        let watched_limits = (0..limits.len()).filter(|&i| !(limits[i].upper_over_all_k() < -solver_margin)).collect();
+        PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits }
+    }
+
     pub fn dof(&self) -> usize {
         self.objective.start.q.len()
     }
 
     /// Number of scalar constraints the optimiser sees.
     pub fn constraint_count(&self) -> usize {
-        3 * self.contact.len() + self.limits.len() + self.collision.len()
+        3 * self.watched_contact.len() + self.watched_limits.len() + self.collision.len()
     }
 
-    /// Every constraint value (tightened by `solver_margin`) and, if asked,
-    /// its gradient, in a fixed order: contact (sep, slip, tip per interval),
-    /// limits, collision. `grads` is `count × n`, row-major.
+    /// Every watched constraint value (tightened by `solver_margin`) and, if
+    /// asked, its gradient, in a fixed order: contact (sep, slip, tip per
+    /// interval), limits, collision. `grads` is `count × n`, row-major.
     pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], mut grads: Option<&mut [f64]>) {
         let n = k.len();
         let m = self.solver_margin;
         let mut row = 0;
         let mut cg = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        for c in &self.contact {
+        for c in self.watched_contact.iter().map(|&i| &self.contact[i]) {
             let v = c.eval(k, grads.as_ref().map(|_| &mut cg));
             for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
                 values[row + i] = x + m;
@@ -106,7 +124,7 @@ impl PlanningProblem {
             row += 3;
         }
         let mut lg = vec![0.0; n];
-        for l in &self.limits {
+        for l in self.watched_limits.iter().map(|&i| &self.limits[i]) {
             let v = l.eval(k, &mut lg);
             // Torque limits in N·m, the rest in rad or rad/s: scale torques
             // to the same order as the others for the penalty.

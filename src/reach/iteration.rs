@@ -12,7 +12,8 @@
 //!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters, or (the default,
 //!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
 //!   interval RNEA over the interval's box of `(q, q̇, q̇_a, q̈_a)`, which
-//!   encloses the same set for all `k` at once; the applied input lies
+//!   encloses the same set for all `k` at once, falling back to the PZ-RNEA
+//!   when the interval bound comes within 10 % of a limit; the applied input lies
 //!   within `input_radius` of it on every joint.
 //!
 //! Proof: `proofs/reach_wrench.md`.
@@ -140,12 +141,13 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
     let params = model.interval_params(&alg);
     let (force, moment) = object_wrench(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
-    let input = if s.input && s.input_by_intervals {
-        // τ_nom over the box of (q, q̇, q̇_a, q̈_a): one interval RNEA.
-        let nominal = model.nominal_params(&crate::spatial::Intervals);
-        let tau = rnea(&crate::spatial::Intervals, model, &nominal, &RneaInput { q: &qb, qd: &qdb, qd_aux: Some(&qdab), qdd: &qddab, gravity: true }).tau;
-        Some(tau.iter().map(|iv| Pz::from_terms([iv.mid()], &[], [iv.rad()]).expect("finite torque bounds")).collect())
-    } else { s.input.then(|| {
+    // The applied input is fl(τ_nom) + v: the robust term's bound plus the
+    // float nominal torque's distance from the exact one the PZ encloses
+    // (the controller checks it against the allowance), doubled to cover the
+    // rounding of λ r/‖r‖ as well.
+    let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
+    let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
+    let pz_input = || -> Vec<Pz<1>> {
         // e = q_d − q = −ε_p x_ep and ė = −ε_v x_ev: the same indeterminates,
         // with the sign that keeps them correlated with q and q̇.
         let qd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&product_term(-kr, ep, IndetId::tracking_pos(j)))).collect();
@@ -153,13 +155,24 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         let alg_in = Pzs { reduce: Some(s.input_reduce), ..alg };
         let nominal = model.nominal_params(&alg_in);
         rnea(&alg_in, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
-    }) };
-    // The applied input is fl(τ_nom) + v: the robust term's bound plus the
-    // float nominal torque's distance from the exact one the PZ encloses
-    // (the controller checks it against the allowance), doubled to cover the
-    // rounding of λ r/‖r‖ as well.
-    let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
-    let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
+    };
+    let input = match (s.input, s.input_by_intervals) {
+        (false, _) => None,
+        (true, false) => Some(pz_input()),
+        (true, true) => {
+            // τ_nom over the box of (q, q̇, q̇_a, q̈_a): one interval RNEA. If
+            // it comes within 10 % of a torque limit, the tighter PZ-RNEA
+            // (correlated with k and the tracking errors) is used instead.
+            let nominal = model.nominal_params(&crate::spatial::Intervals);
+            let tau = rnea(&crate::spatial::Intervals, model, &nominal, &RneaInput { q: &qb, qd: &qdb, qd_aux: Some(&qdab), qdd: &qddab, gravity: true }).tau;
+            let near_limit = tau.iter().zip(&model.joints).any(|(iv, j)| add_up(iv.mag(), input_radius) > 0.9 * j.torque_limit);
+            if near_limit {
+                Some(pz_input())
+            } else {
+                Some(tau.iter().map(|iv| Pz::from_terms([iv.mid()], &[], [iv.rad()]).expect("finite torque bounds")).collect())
+            }
+        }
+    };
     let occupancy = if s.occupancy_generators > 0 { super::occupancy(model, &alg, &q, i, s.occupancy_generators) } else { Vec::new() };
     IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
 }
