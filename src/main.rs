@@ -16,6 +16,8 @@ enum Command {
     Experiment(waitr::cli::experiment::ExperimentArgs),
     /// Merge experiment shards into the files one run writes.
     Merge(waitr::cli::experiment::MergeArgs),
+    /// Planning-iteration timing on standard worlds (writes reports/bench/planner.md).
+    Bench(waitr::cli::bench::BenchArgs),
     /// One trial on a world: plan, simulate, write certificates, trajectory and summary.
     Plan(waitr::cli::plan::PlanArgs),
     /// Torques, mass matrix and contact wrench at one state (numeric).
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => waitr::cli::experiment::run(&a),
         Command::Merge(a) => waitr::cli::experiment::run_merge(&a),
         Command::Plan(a) => waitr::cli::plan::run(&a),
+        Command::Bench(a) => waitr::cli::bench::run(&a),
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Reach(a) => waitr::cli::reach::run(&a),

@@ -2,6 +2,7 @@
 //! (0 success, 1 a check failed, 2 bad input with one line `error: …`).
 
 pub mod args;
+pub mod bench;
 pub mod certify_model;
 pub mod dynamics;
 pub mod experiment;

@@ -1,0 +1,91 @@
+//! `waitr bench`: planning-iteration timing on standard worlds. Runs the
+//! WAITR planner with the straight-line HLP on the worlds of seeds
+//! `0..worlds` (each executed on the nominal model, so only planning is
+//! timed), and records median, 95th percentile and maximum of the
+//! per-iteration planning time with the machine and date.
+
+use super::args::{bad_input, ModelArgs};
+use crate::control::{Gains, TrackingBounds};
+use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use crate::experiment::{random_world, trial_seed, write_atomic, TimeStats, WorldSettings};
+use crate::planner::hlp::StraightLine;
+use crate::planner::{run_trial, Method, NominalExecutor, Planner, PlannerSettings, TrialSettings};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Standard worlds: the experiment's worlds of trials `0..worlds` (seed 0).
+    #[arg(long, default_value_t = 5)]
+    pub worlds: usize,
+    /// Planning iterations per world at most.
+    #[arg(long, default_value_t = 20)]
+    pub iterations: usize,
+    /// Where `planner.md` and `planner.json` go.
+    #[arg(long, default_value = "reports/bench")]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| t.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{cpu}, {cores} threads available")
+}
+
+fn today() -> String {
+    std::process::Command::new("date").arg("-u").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).map_or("unknown date".into(), |s| s.trim().to_string())
+}
+
+pub fn run(a: &BenchArgs) -> ExitCode {
+    let run = || -> crate::Result<serde_json::Value> {
+        let model = a.model.load()?;
+        if !model.has_object() {
+            return Err(crate::Error::input(format!("{}: the model has no object; bench needs one", model.source)));
+        }
+        if a.worlds == 0 || a.iterations == 0 {
+            return Err(crate::Error::input("--worlds and --iterations must be at least 1"));
+        }
+        let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
+        let bounds = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
+        let (mut total, mut reach, mut opt) = (Vec::new(), Vec::new(), Vec::new());
+        let mut per_world = Vec::new();
+        for w in 0..a.worlds {
+            let world = random_world(&model, trial_seed(0, w), &WorldSettings::default())?;
+            let mut s = PlannerSettings::for_model(&model, Method::Waitr);
+            s.time_limit = Some(std::time::Duration::from_secs(60));
+            let planner = Planner::new(&model, bounds, s, world.obstacles.clone());
+            let settings = TrialSettings { max_iterations: a.iterations, ..TrialSettings::default() };
+            let rec = run_trial(&planner, &world.start, &world.goal, &mut StraightLine::with_default_step(&model), &mut NominalExecutor::default(), &settings)?;
+            let t: Vec<f64> = rec.certificates.iter().map(|c| c.timings.total).collect();
+            total.extend(&t);
+            reach.extend(rec.certificates.iter().map(|c| c.timings.reach));
+            opt.extend(rec.certificates.iter().map(|c| c.timings.optimise));
+            per_world.push(serde_json::json!({"world": w, "iterations": t.len(), "planning_time": TimeStats::of(&t)}));
+        }
+        let (t, r, o) = (TimeStats::of(&total), TimeStats::of(&reach), TimeStats::of(&opt));
+        let doc = serde_json::json!({"machine": machine(), "date": today(), "worlds": a.worlds, "iterations": total.len(), "planning_time": t, "reach_time": r, "optimise_time": o, "per_world": per_world, "t_p": 1.0});
+        let md = format!(
+            "# Planner benchmark (`waitr bench`)\n\nMachine: {}. Date: {}. WAITR + straight-line HLP on the experiment's worlds of trials 0–{} (seed 0), at most {} iterations each, executed on the nominal model; {} planning iterations in all. Times per iteration, wall clock, both cores (rayon over time intervals).\n\n| part | median | 95th percentile | max |\n|---|---|---|---|\n| whole iteration (reachable sets, constraints, optimisation, re-check, certificate) | {:.3} s | {:.3} s | {:.3} s |\n| reachable sets (contact wrench, input, occupancy) and constraint construction | {:.3} s | {:.3} s | {:.3} s |\n| optimisation | {:.3} s | {:.3} s | {:.3} s |\n\nTarget of issue 7: median ≤ 0.10 s and maximum ≤ t_p = 1 s.\n",
+            machine(), today(), a.worlds - 1, a.iterations, total.len(), t.median, t.p95, t.max, r.median, r.p95, r.max, o.median, o.p95, o.max
+        );
+        write_atomic(&a.out.join("planner.json"), &serde_json::to_string_pretty(&doc).expect("json"))?;
+        write_atomic(&a.out.join("planner.md"), &md)?;
+        Ok(doc)
+    };
+    match run() {
+        Ok(doc) => {
+            if a.json {
+                println!("{doc}");
+            } else {
+                let t = &doc["planning_time"];
+                println!("{} iterations: median {:.3} s, p95 {:.3} s, max {:.3} s; wrote {}/planner.md", doc["iterations"], t["median"].as_f64().unwrap_or(f64::NAN), t["p95"].as_f64().unwrap_or(f64::NAN), t["max"].as_f64().unwrap_or(f64::NAN), a.out.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => bad_input(&e),
+    }
+}

@@ -1,0 +1,145 @@
+//! The experiment pipeline end to end through the binary: determinism for a
+//! seed whatever the thread count, shards that merge into the same results as
+//! one run, resumption after an interruption, `waitr plan` outputs, and bad
+//! input. Trials are kept short (few iterations) so the suite stays fast; the
+//! full experiment is `waitr experiment`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn waitr() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_waitr"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("waitr-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run_ok(c: &mut Command) -> String {
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{:?} failed: {}", c, String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The trial rows without timing (which legitimately vary).
+fn outcomes(dir: &Path) -> Vec<serde_json::Value> {
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    r["trials"].as_array().unwrap().iter().map(|t| serde_json::json!([t["method"], t["trial"], t["seed"], t["outcome"], t["violation"], t["iterations"]])).collect()
+}
+
+fn experiment(out: &Path, extra: &[&str]) -> Command {
+    let mut c = waitr();
+    c.args(["experiment", "--trials", "2", "--methods", "waitr-sl,armour-sl", "--max-iterations", "2", "--quiet", "--out"]).arg(out).args(extra);
+    c
+}
+
+#[test]
+fn experiment_is_deterministic_and_shards_merge_into_one_run() {
+    let (a, b0, b1, m, single) = (tmp("a"), tmp("b0"), tmp("b1"), tmp("m"), tmp("single"));
+    run_ok(&mut experiment(&a, &[]));
+    run_ok(experiment(&single, &[]).env("RAYON_NUM_THREADS", "1"));
+    run_ok(&mut experiment(&b0, &["--shard", "0/2"]));
+    run_ok(&mut experiment(&b1, &["--shard", "1/2"]));
+    run_ok(waitr().arg("merge").arg(&b0).arg(&b1).arg("--out").arg(&m));
+    let full = outcomes(&a);
+    assert_eq!(full.len(), 4, "2 trials x 2 methods");
+    assert_eq!(outcomes(&single), full, "one thread gives the same outcomes");
+    assert_eq!(outcomes(&m), full, "merged shards give the same outcomes");
+    assert_eq!((outcomes(&b0).len(), outcomes(&b1).len()), (2, 2));
+    for d in [&a, &m] {
+        for f in ["results.json", "table.md", "plots/outcomes.svg", "plots/planning_time.svg"] {
+            assert!(d.join(f).is_file(), "{} missing in {}", f, d.display());
+        }
+        let table = std::fs::read_to_string(d.join("table.md")).unwrap();
+        assert!(table.contains("| WAITR + SL-HLP | 2 |") && table.contains("44 / 56 / 0"), "{table}");
+        // Every trial has its certificates and summary.
+        for method in ["waitr-sl", "armour-sl"] {
+            for t in 0..2 {
+                let dir = d.join("trials").join(method).join(format!("{t:04}"));
+                let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+                let certs = std::fs::read_to_string(dir.join("certificates.jsonl")).unwrap();
+                assert_eq!(certs.lines().count() as u64, s["iterations"].as_u64().unwrap());
+                assert!(s["true_parameters"]["bodies"].as_array().unwrap().len() == 8);
+            }
+        }
+    }
+    // The shard with trial 0 drew the Fig. 3 plot of certified bounds vs truth.
+    assert!(a.join("plots/constraints_waitr-sl.svg").is_file());
+    for d in [a, b0, b1, m, single] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn experiment_resumes_from_what_an_interrupted_run_wrote() {
+    let d = tmp("resume");
+    run_ok(&mut experiment(&d, &[]));
+    let before = outcomes(&d);
+    // Simulate a kill during trial 1 of waitr-sl: its summary never got written.
+    let lost = d.join("trials/waitr-sl/0001");
+    std::fs::remove_file(lost.join("summary.json")).unwrap();
+    std::fs::write(lost.join("summary.json.tmp"), "{\"half\": ").unwrap();
+    let kept = d.join("trials/armour-sl/0000/summary.json");
+    let stamp = std::fs::metadata(&kept).unwrap().modified().unwrap();
+    run_ok(&mut experiment(&d, &["--resume"]));
+    assert_eq!(outcomes(&d), before);
+    assert_eq!(std::fs::metadata(&kept).unwrap().modified().unwrap(), stamp, "finished trials are not rerun");
+    assert!(lost.join("summary.json").is_file());
+    let _ = std::fs::remove_dir_all(d);
+}
+
+#[test]
+fn plan_writes_certificates_trajectory_and_summary() {
+    let d = tmp("plan");
+    std::fs::create_dir_all(&d).unwrap();
+    let world = d.join("world.json");
+    run_ok(waitr().args(["world", "--seed", "7", "--out"]).arg(&world));
+    let out = d.join("out");
+    let o = waitr().args(["plan", "--max-iterations", "2", "--json", "--world"]).arg(&world).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(["goal", "safe_stop", "violation"].contains(&s["outcome"].as_str().unwrap()));
+    assert_eq!(s["outcome"] == "violation", o.status.code() == Some(1));
+    for key in ["world", "method", "hlp", "violation", "iterations", "planning_time", "true_parameters"] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    let tr: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("trajectory.json")).unwrap()).unwrap();
+    let t = tr["t"].as_array().unwrap();
+    assert!(t.len() > 1000, "at least a second at 1 kHz");
+    let dt = t[1].as_f64().unwrap() - t[0].as_f64().unwrap();
+    assert!(dt <= 1e-3 + 1e-12, "rate at least 1 kHz, step {dt}");
+    let sample = &tr["samples"][0];
+    for key in ["q", "qd", "qdd", "q_des", "qd_des", "qdd_des", "u"] {
+        assert_eq!(sample[key].as_array().unwrap().len(), 7, "{key}");
+    }
+    let certs = std::fs::read_to_string(out.join("certificates.jsonl")).unwrap();
+    assert_eq!(certs.lines().count() as u64, s["iterations"].as_u64().unwrap());
+    let _ = std::fs::remove_dir_all(d);
+}
+
+#[test]
+fn experiment_and_plan_reject_bad_input_with_exit_2() {
+    let d = tmp("bad");
+    for args in [
+        vec!["experiment", "--shard", "2/2"],
+        vec!["experiment", "--shard", "x"],
+        vec!["experiment", "--methods", "waitr-xx"],
+        vec!["experiment", "--trials", "0"],
+        vec!["plan", "--world", "/nonexistent/world.json"],
+        vec!["plan", "--world", "/dev/null"],
+        vec!["merge", "/nonexistent/dir", "--out", "/tmp/x"],
+    ] {
+        let mut c = waitr();
+        c.args(&args);
+        if !args.contains(&"--out") {
+            c.arg("--out").arg(&d);
+        }
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && err.trim_end().lines().count() == 1, "{args:?}: {err}");
+    }
+    assert!(!d.join("results.json").exists(), "nothing written on bad input");
+}
