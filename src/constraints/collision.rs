@@ -193,8 +193,10 @@ impl CollisionSet {
     /// Constraints of every occupancy against every obstacle that its
     /// bounding box can reach.
     pub fn new<'a>(occupancies: impl IntoIterator<Item = &'a Occupancy>, obstacles: &[BoxObstacle]) -> Self {
-        let groups = occupancies
-            .into_iter()
+        use rayon::prelude::*;
+        let occ: Vec<&Occupancy> = occupancies.into_iter().collect();
+        let groups = occ
+            .par_iter()
             .filter_map(|o| {
                 let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant(o, ob)).collect();
                 (!cs.is_empty()).then(|| (o.center.clone(), cs))
