@@ -84,8 +84,11 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
             let e = ball(&mut r, 7, tb.eps_p, false);
             let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
             let ps = poses(&model, &q);
-            for occ in &iv.occupancy {
-                let b = model.collision_boxes.iter().find(|b| b.link == occ.link).unwrap();
+            // Occupancies follow the model's box order (a link may carry
+            // several boxes: those of fixed links merged into it).
+            assert_eq!(iv.occupancy.len(), model.collision_boxes.len());
+            for (oi, occ) in iv.occupancy.iter().enumerate() {
+                let b = &model.collision_boxes[oi];
                 let (_, p, rot) = ps.iter().find(|(n, _, _)| *n == occ.link).unwrap();
                 let c = occ.center_at(&k);
                 // Necessary condition of membership in c + G y along directions:
@@ -109,10 +112,10 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
                     assert!(points.check(inside), "a point of {}'s box escaped its occupancy in interval {i}", occ.link);
                 }
             }
-            for con in &cons[i] {
+            for (ci, con) in cons[i].iter().enumerate() {
                 if con.proves_free(&k) {
                     free_claims += 1;
-                    let b = model.collision_boxes.iter().find(|b| b.link == con.link).unwrap();
+                    let b = &model.collision_boxes[ci / obstacles.len()];
                     let (_, p, rot) = ps.iter().find(|(n, _, _)| *n == con.link).unwrap();
                     let wc = mat_vec(rot, &b.center);
                     let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];

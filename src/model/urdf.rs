@@ -168,11 +168,14 @@ pub fn load_urdf(text: &str, source: &str, opts: &LoadOptions) -> Result<Model> 
     // fixed subtree, the (single) movable joint leaving it, and the object.
     struct Found<'a> {
         parts: Vec<Inertial>,
+        /// Every link of the subtree and its frame in the body's frame.
+        frames: Vec<(&'a str, Frame)>,
         movable: Vec<(&'a urdf_rs::Joint, Frame)>,
         object: Option<(&'a urdf_rs::Joint, Frame)>,
     }
     fn explore<'a>(link: &'a str, f: Frame, children: &HashMap<&str, Vec<&'a urdf_rs::Joint>>, links: &HashMap<&str, &'a urdf_rs::Link>, object: Option<&str>, out: &mut Found<'a>) {
         out.parts.push(inertial_in(links[link], &f));
+        out.frames.push((link, f));
         for j in children.get(link).map(|v| v.as_slice()).unwrap_or(&[]) {
             let fj = f.then(&pose(&j.origin));
             if j.joint_type != urdf_rs::JointType::Fixed {
@@ -194,9 +197,14 @@ pub fn load_urdf(text: &str, source: &str, opts: &LoadOptions) -> Result<Model> 
     let mut object = None;
     let mut current = roots[0];
     let mut pending: Option<(&urdf_rs::Joint, Frame)> = None;
+    // Link → (the body it was merged into, its frame in that body's frame).
+    let mut merged: HashMap<&str, (&str, Frame)> = HashMap::new();
     loop {
-        let mut found = Found { parts: Vec::new(), movable: Vec::new(), object: None };
+        let mut found = Found { parts: Vec::new(), frames: Vec::new(), movable: Vec::new(), object: None };
         explore(current, Frame::ID, &children, &links, object_link.as_deref(), &mut found);
+        for (link, f) in &found.frames {
+            merged.insert(link, (current, *f));
+        }
         if found.movable.len() > 1 {
             let names: Vec<&str> = found.movable.iter().map(|(j, _)| j.name.as_str()).collect();
             return Err(err(format!("branching tree: link '{current}' leads to several moving joints {names:?}; only serial chains are supported")));
@@ -244,8 +252,11 @@ pub fn load_urdf(text: &str, source: &str, opts: &LoadOptions) -> Result<Model> 
             if !found.movable.is_empty() {
                 return Err(err(format!("object link '{}' must hang below the last moving joint", j.child.link)));
             }
-            let mut ofound = Found { parts: Vec::new(), movable: Vec::new(), object: None };
+            let mut ofound = Found { parts: Vec::new(), frames: Vec::new(), movable: Vec::new(), object: None };
             explore(&j.child.link, Frame::ID, &children, &links, None, &mut ofound);
+            for (link, f) in &ofound.frames {
+                merged.insert(link, (j.child.link.as_str(), *f));
+            }
             if !ofound.movable.is_empty() {
                 return Err(err(format!("object link '{}' has moving joints below it", j.child.link)));
             }
@@ -294,7 +305,19 @@ pub fn load_urdf(text: &str, source: &str, opts: &LoadOptions) -> Result<Model> 
         if !links.contains_key(link.as_str()) {
             return Err(err(format!("field 'collision_boxes.{link}': no such link")));
         }
-        collision_boxes.push(CollisionBox { link: link.clone(), center: b.center, half_extents: b.half_extents });
+        // A box on a link merged into its parent body (fixed joint) is
+        // re-expressed in that body's frame, which is the frame the
+        // kinematics know: centre moved, half-extents of the axis-aligned
+        // box enclosing the rotated one (exact for axis permutations).
+        match merged.get(link.as_str()) {
+            Some((body, f)) if *body != link.as_str() => {
+                let c = mat_vec(&f.r, &b.center);
+                let center = [f.p[0] + c[0], f.p[1] + c[1], f.p[2] + c[2]];
+                let half_extents = std::array::from_fn(|i| (0..3).map(|k| f.r[i][k].abs() * b.half_extents[k]).sum());
+                collision_boxes.push(CollisionBox { link: body.to_string(), center, half_extents });
+            }
+            _ => collision_boxes.push(CollisionBox { link: link.clone(), center: b.center, half_extents: b.half_extents }),
+        }
     }
     let contact = ex
         .contact
