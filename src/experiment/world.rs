@@ -125,7 +125,9 @@ pub fn random_world(model: &Model, seed: u64, settings: &WorldSettings) -> Resul
         for _ in 0..settings.max_attempts {
             let Some(start) = sampler.sample(model, &mut r, None) else { continue };
             for _ in 0..8 {
-                let Some(goal) = sampler.sample(model, &mut r, Some((&start, settings.max_distance))) else { continue };
+                // A distance scale uniform in the bounds, then every joint within it.
+                let scale = r.gen_range(settings.min_distance..=settings.max_distance);
+                let Some(goal) = sampler.sample(model, &mut r, Some((&start, scale))) else { continue };
                 let d = joint_distance(model, &start, &goal);
                 if d >= settings.min_distance && d <= settings.max_distance {
                     break 'pair (start, goal);
@@ -231,7 +233,18 @@ impl World {
     /// # Errors
     /// `Input`: one line naming the source, the position and the reason.
     pub fn from_json(text: &str, source: &str) -> Result<World> {
-        serde_json::from_str(text).map_err(|e| Error::input(format!("{source}: {}", e.to_string().lines().next().unwrap_or("invalid JSON"))))
+        let one_line = |e: serde_json::Error| Error::input(format!("{source}: {}", e.to_string().lines().next().unwrap_or("invalid JSON")));
+        let value: serde_json::Value = serde_json::from_str(text).map_err(one_line)?;
+        // `BoxObstacle` accepts unknown fields; a world file does not (a
+        // misspelt `rotation` would silently become the identity).
+        if let Some(obs) = value.get("obstacles").and_then(|o| o.as_array()) {
+            for (i, o) in obs.iter().enumerate() {
+                if let Some(key) = o.as_object().and_then(|m| m.keys().find(|k| !["center", "half_extents", "rotation"].contains(&k.as_str()))) {
+                    return Err(Error::input(format!("{source}: obstacles[{i}]: unknown field `{key}`, expected center, half_extents or rotation")));
+                }
+            }
+        }
+        serde_json::from_value(value).map_err(one_line)
     }
 
     /// Read, parse and validate a world file.

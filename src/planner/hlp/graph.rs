@@ -45,7 +45,7 @@ pub struct GraphSettings {
 impl Default for GraphSettings {
     fn default() -> Self {
         GraphSettings {
-            nodes: 3000,
+            nodes: 4000,
             neighbours: 12,
             max_edge: 1.2,
             level: LevelSettings::default(),
@@ -200,6 +200,9 @@ pub struct GraphPlanner {
     node_free: Vec<bool>,
     edge_free: HashMap<(u32, u32), bool>,
     path: Option<PathState>,
+    /// Where (and toward which goal) the last search found no path: no new
+    /// search until the robot has moved `lookahead` × 4 away from there.
+    failed_at: Option<(Vec<f64>, Vec<f64>)>,
     fallback: StraightLine,
     /// How many times a path was computed, and how many found none.
     pub searches: usize,
@@ -233,6 +236,7 @@ impl GraphPlanner {
             node_free,
             edge_free: HashMap::new(),
             path: None,
+            failed_at: None,
             fallback: StraightLine::new(model, lookahead),
             searches: 0,
             failed_searches: 0,
@@ -293,7 +297,7 @@ impl GraphPlanner {
         let c = self.roadmap.settings.clearance;
         let inflated: Vec<BoxObstacle> = obstacles.iter().map(|o| BoxObstacle { half_extents: o.half_extents.map(|h| h + c), ..o.clone() }).collect();
         let node_free = self.roadmap.nodes.par_iter().map(|q| obstacles_overlapping(&self.model, q, &inflated).is_empty()).collect();
-        GraphPlanner { obstacles: inflated, node_free, edge_free: HashMap::new(), path: None, searches: 0, failed_searches: 0, ..self.clone() }
+        GraphPlanner { obstacles: inflated, node_free, edge_free: HashMap::new(), path: None, failed_at: None, searches: 0, failed_searches: 0, ..self.clone() }
     }
 
     /// Nodes left after the obstacle pruning.
@@ -320,12 +324,13 @@ impl GraphPlanner {
         segment_samples(&self.model, a, b, self.roadmap.settings.edge_resolution).all(|q| static_contact_ratio(&self.model, &nominal, &q) <= self.roadmap.settings.edge_contact_factor)
     }
 
-    /// Free nodes within `max_edge` of `q`, nearest first, at most `neighbours`.
+    /// Free nodes within `max_edge` of `q`, nearest first, at most
+    /// `3 × neighbours` (the start and goal try more candidates than nodes do).
     fn nearest_free(&self, q: &[f64]) -> Vec<(usize, f64)> {
         let s = &self.roadmap.settings;
         let mut near: Vec<(usize, f64)> = self.roadmap.nodes.iter().enumerate().filter(|(i, _)| self.node_free[*i]).map(|(i, x)| (i, joint_distance(&self.model, q, x))).filter(|(_, d)| *d <= s.max_edge).collect();
         near.sort_by(|a, b| a.1.total_cmp(&b.1));
-        near.truncate(s.neighbours);
+        near.truncate(3 * s.neighbours);
         near
     }
 
@@ -484,7 +489,14 @@ impl HighLevelPlanner for GraphPlanner {
             }
         }
         // (Re)plan from here; on failure steer straight toward the goal.
+        let lookahead = self.roadmap.settings.lookahead;
+        if let Some((q, g)) = &self.failed_at {
+            if joint_distance(&self.model, g, goal) < 1e-9 && joint_distance(&self.model, q, q_current) < 4.0 * lookahead {
+                return self.fallback.step_toward(q_current, goal);
+            }
+        }
         self.path = self.shortest_path(q_current, goal).map(|points| PathState { points, goal: goal.to_vec(), segment: 0 });
+        self.failed_at = if self.path.is_none() { Some((q_current.to_vec(), goal.to_vec())) } else { None };
         match self.along_path(q_current) {
             Some(w) => w,
             None => self.fallback.step_toward(q_current, goal),
