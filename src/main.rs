@@ -28,6 +28,8 @@ enum Command {
     Reach(waitr::cli::reach::ReachArgs),
     /// A random world: start, goal and box obstacles (JSON).
     World(waitr::cli::world::WorldArgs),
+    /// Re-check a certificates.jsonl file with the independent verifier (exit 1 unless all are proved).
+    Verify(waitr::cli::verify::VerifyArgs),
     /// Inspect a model.
     Model {
         #[command(subcommand)]
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Reach(a) => waitr::cli::reach::run(&a),
         Command::World(a) => waitr::cli::world::run(&a),
+        Command::Verify(a) => waitr::cli::verify::run(&a),
         Command::Model { what: ModelCommand::Show(a) } => waitr::cli::model_show::run(&a),
     }
 }

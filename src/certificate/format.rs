@@ -14,7 +14,9 @@
 //! empty string: it detects edits and truncation (not malice: anyone can
 //! recompute it — the verifier re-proves the constraints regardless).
 
-use crate::constraints::BoxObstacle;
+/// The obstacle type certificates record (re-exported so that the verifier
+/// reads obstacles without importing the constraint code).
+pub use crate::constraints::BoxObstacle;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 

@@ -3,5 +3,7 @@
 //! `model`, `dynamics`, `trajectory` and `control`, never the set code.
 
 mod format;
+pub mod verify;
 
-pub use format::{Bound, Certificate, ContactRecord, IntervalBounds, SolverRecord, StartState, Timings, TrackingRecord, FAMILIES, FORMAT};
+pub use format::{Bound, BoxObstacle, Certificate, ContactRecord, IntervalBounds, SolverRecord, StartState, Timings, TrackingRecord, FAMILIES, FORMAT};
+pub use verify::{CertificateReport, FamilyReport, Verdict, Verifier, VerifyOptions};

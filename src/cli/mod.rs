@@ -10,3 +10,4 @@ pub mod model_show;
 pub mod plan;
 pub mod reach;
 pub mod world;
+pub mod verify;

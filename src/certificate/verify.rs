@@ -1,0 +1,740 @@
+//! The independent verifier: re-proves a certificate's claims from the model
+//! and the certificate's inputs alone, by interval arithmetic with time
+//! bisection, and tries to refute them by sampling true values in floats.
+//!
+//! Layering (enforced by `tests/verify.rs`): this file imports only the
+//! interval type, the model, the dynamics, the float plan and its interval
+//! evaluation, the control bounds, the float/interval algebras, the error
+//! type and the certificate format. It never touches the polynomial
+//! zonotopes, the reachable sets, the constraint code or the planner, so a
+//! bug there cannot prove itself right here.
+//!
+//! Per time interval `T_i` and family the answer is
+//! - `Refuted` when a sampled true value (a point of the claim's domain,
+//!   evaluated in floats) is positive or above the claimed bound, when the
+//!   claimed bound itself is positive, or when an input check fails;
+//! - `Proved` when the verifier's own sound upper bound is `≤ 0` (`< 0` for
+//!   collision: touching is a collision);
+//! - `Unknown` otherwise.
+//!
+//! Proof: `proofs/certificate_verifier.md`.
+
+use super::format::{Bound, BoxObstacle, Certificate, IntervalBounds, FAMILIES};
+use crate::control::{coriolis_norm_bound, Gains, MismatchBound, TrackingBounds, ROUNDING_ALLOWANCE};
+use crate::dynamics::{frame_poses, object_wrench, rnea, RneaInput};
+use crate::interval::round::{add_up, mul_up, sqrt_up, sub_up};
+use crate::interval::{IMat3, IVec3, Interval};
+use crate::model::{BodyParams, Inertial, Model};
+use crate::spatial::{Algebra, Float, Intervals};
+use crate::trajectory::{enclose_plan_interval, DesiredState, Plan, PlanSettings};
+use std::time::Instant;
+
+/// Three-valued answer; the order is "how bad" (`Proved < Unknown < Refuted`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+pub enum Verdict {
+    Proved,
+    Unknown,
+    Refuted,
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Verdict::Proved => "Proved",
+            Verdict::Unknown => "Unknown",
+            Verdict::Refuted => "Refuted",
+        })
+    }
+}
+
+/// Budget of the verifier.
+#[derive(Clone, Debug)]
+pub struct VerifyOptions {
+    /// Deepest time bisection of one interval (`2^depth` pieces at most).
+    pub max_depth: u32,
+    /// Interval cells evaluated per certificate before refinement stops.
+    pub max_cells: usize,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        VerifyOptions { max_depth: 6, max_cells: 20_000 }
+    }
+}
+
+/// One family's answer over all intervals of a certificate.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FamilyReport {
+    pub verdict: Verdict,
+    /// `false` for contact families of an `armour` certificate (not claimed).
+    pub required: bool,
+    /// The verifier's sound upper bound, maximum over the intervals.
+    pub bound: Option<f64>,
+    /// Largest sampled true value.
+    pub sampled: Option<f64>,
+    /// Largest claimed upper bound.
+    pub claimed: Option<f64>,
+    /// First interval whose answer is not `Proved`.
+    pub first_interval: Option<usize>,
+    pub reason: Option<String>,
+}
+
+impl FamilyReport {
+    fn new(required: bool) -> Self {
+        FamilyReport { verdict: Verdict::Proved, required, bound: None, sampled: None, claimed: None, first_interval: None, reason: None }
+    }
+
+    fn note(&mut self, verdict: Verdict, interval: Option<usize>, reason: String) {
+        // Keep the first interval of the worst verdict.
+        if verdict > self.verdict || (verdict == self.verdict && verdict != Verdict::Proved && self.reason.is_none()) {
+            self.verdict = verdict;
+            self.first_interval = interval;
+            self.reason = Some(reason);
+        }
+    }
+}
+
+/// The answer for one certificate.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CertificateReport {
+    pub iteration: usize,
+    pub decision: String,
+    pub verdict: Verdict,
+    /// Families in [`FAMILIES`] order (empty for a brake that continues a plan).
+    pub families: Vec<(String, FamilyReport)>,
+    /// Input and consistency checks that failed (each refutes the certificate).
+    pub checks: Vec<String>,
+    /// For a brake: the iteration whose plan it continues.
+    pub continues: Option<usize>,
+    /// The verifier's own sound upper bound of every family per interval
+    /// ([`FAMILIES`] order; `−∞` where not evaluated). For collision the value
+    /// is a separation certificate, not a distance: negative iff proved apart.
+    #[serde(skip)]
+    pub own_bounds: Vec<[f64; 7]>,
+    /// Interval cells evaluated.
+    pub cells: usize,
+    pub seconds: f64,
+}
+
+impl CertificateReport {
+    /// One line naming the first thing that is not proved.
+    pub fn failure(&self) -> Option<String> {
+        if self.verdict == Verdict::Proved {
+            return None;
+        }
+        if let Some(c) = self.checks.first() {
+            return Some(format!("check: {c}"));
+        }
+        for (name, f) in &self.families {
+            if f.verdict == self.verdict {
+                let at = f.first_interval.map(|i| format!(" (interval {i})")).unwrap_or_default();
+                return Some(format!("{name}{at}: {}", f.reason.as_deref().unwrap_or("undecided")));
+            }
+        }
+        self.continues.map(|c| format!("continues the plan of iteration {c}, which is {}", self.verdict))
+    }
+
+    fn refuted(iteration: usize, decision: &str, checks: Vec<String>, t0: Instant) -> Self {
+        CertificateReport { iteration, decision: decision.into(), verdict: Verdict::Refuted, families: Vec::new(), checks, continues: None, own_bounds: Vec::new(), cells: 0, seconds: t0.elapsed().as_secs_f64() }
+    }
+}
+
+const SEP: usize = 0;
+const SLIP: usize = 1;
+const TIP: usize = 2;
+const COLL: usize = 3;
+const JPOS: usize = 4;
+const JVEL: usize = 5;
+const TORQ: usize = 6;
+const NF: usize = 7;
+
+/// Is a family value proved safe? (Collision needs strict separation.)
+fn safe(family: usize, v: f64) -> bool {
+    if family == COLL {
+        v < 0.0
+    } else {
+        v <= 0.0
+    }
+}
+
+/// What a plan certificate's checks need, fixed per certificate.
+struct PlanCtx<'c> {
+    plan: Plan,
+    tb: TrackingBounds,
+    mu: f64,
+    rho: f64,
+    margin: f64,
+    obstacles: &'c [BoxObstacle],
+    /// Contact families required.
+    contact: bool,
+    nt: usize,
+}
+
+/// The verifier for one model.
+pub struct Verifier<'m> {
+    model: &'m Model,
+    sigma_m: f64,
+    sigma_max: f64,
+    opts: VerifyOptions,
+    mismatch: MismatchBound,
+    params_box: Vec<BodyParams<Intervals>>,
+    params_nominal: Vec<BodyParams<Intervals>>,
+    /// Float parameter sets inside the box, for refutation.
+    samples: Vec<Vec<BodyParams<Float>>>,
+    nominal_f: Vec<BodyParams<Float>>,
+    /// Index into the frame list of each collision box's link (`None`: the
+    /// link is not a frame of the model, e.g. a merged fixed child).
+    box_frames: Vec<Option<usize>>,
+}
+
+fn norm_up(v: &[f64]) -> f64 {
+    sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
+}
+
+fn widen(x: Interval, r: f64) -> Interval {
+    x + Interval::new(-r, r).expect("radius is non-negative")
+}
+
+fn close(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// Frame names of the model in `frame_poses` order.
+fn frame_names(model: &Model) -> Vec<String> {
+    let mut v = vec![model.base_link.clone()];
+    v.extend(model.joints.iter().map(|j| j.body_name.clone()));
+    if let Some(o) = &model.object {
+        v.push(o.link_name.clone());
+    }
+    v
+}
+
+impl<'m> Verifier<'m> {
+    /// `sigma_m`, `sigma_max`: the model's certified eigenvalue bounds of the
+    /// mass matrix (from `dynamics::eigen_bounds_cached`).
+    pub fn new(model: &'m Model, sigma_m: f64, sigma_max: f64, opts: VerifyOptions) -> Self {
+        let nominal: Vec<Inertial> = model.bodies_nominal().cloned().collect();
+        let boxes: Vec<_> = model.bodies_box().cloned().collect();
+        // Samples: nominal, and every body's mass and inertia scaled together
+        // to the low / high end of its box (a physical body: a scaled inertia
+        // stays positive definite), when the scaled values lie in the box.
+        let mut samples = vec![Model::params_from(&Float, &nominal)];
+        for end in [0usize, 1] {
+            let scaled: Vec<Inertial> = nominal
+                .iter()
+                .zip(&boxes)
+                .map(|(n, b)| {
+                    let m = if end == 0 { b.mass.lo() } else { b.mass.hi() };
+                    let s = if n.mass > 0.0 { m / n.mass } else { 1.0 };
+                    let inertia = n.inertia.map(|r| r.map(|x| x * s));
+                    let fits = (0..3).all(|i| (0..3).all(|j| b.inertia.0[i][j].contains(inertia[i][j])));
+                    Inertial { mass: m, com: n.com, inertia: if fits { inertia } else { n.inertia } }
+                })
+                .collect();
+            samples.push(Model::params_from(&Float, &scaled));
+        }
+        let names = frame_names(model);
+        let box_frames = model.collision_boxes.iter().map(|b| names.iter().position(|n| *n == b.link)).collect();
+        Verifier {
+            model,
+            sigma_m,
+            sigma_max,
+            opts,
+            mismatch: MismatchBound::new(model),
+            params_box: model.interval_params(&Intervals),
+            params_nominal: model.nominal_params(&Intervals),
+            nominal_f: Model::params_from(&Float, &nominal),
+            samples,
+            box_frames,
+        }
+    }
+
+    /// Verify a file's certificates in order (brakes and the chain of starts
+    /// need the certificates before them).
+    pub fn verify_all(&self, certs: &[Certificate]) -> Vec<CertificateReport> {
+        // The plan in force: (iteration, plan, t_p, verdict, brakes since).
+        let mut in_force: Option<(usize, Plan, f64, Verdict, usize)> = None;
+        let mut out = Vec::with_capacity(certs.len());
+        for c in certs {
+            let t0 = Instant::now();
+            let mut report = match c.decision.as_str() {
+                "plan" => {
+                    let mut r = self.verify_plan(c);
+                    if let Some((it, prev, tp, _, brakes)) = &in_force {
+                        let at = (*brakes as f64 + 1.0) * tp;
+                        let (q, qd, qdd) = prev.eval(at);
+                        let same = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y || (x - y).abs() <= 1e-12);
+                        if !(same(&q, &c.start.q) && same(&qd, &c.start.qd) && same(&qdd, &c.start.qdd)) {
+                            r.checks.push(format!("start is not the desired state of the plan of iteration {it} at t = {at}"));
+                            r.verdict = Verdict::Refuted;
+                        }
+                    }
+                    if let Some(k) = &c.k {
+                        let settings = PlanSettings { t_p: c.t_p, t_f: c.t_f, n_t: c.n_t, eta: c.eta.clone() };
+                        if c.start.q.len() == k.len() && c.t_f > 0.0 {
+                            let start = DesiredState { q: c.start.q.clone(), qd: c.start.qd.clone(), qdd: c.start.qdd.clone() };
+                            in_force = Some((c.iteration, Plan::new(start, k.clone(), &settings), c.t_p, r.verdict, 0));
+                        }
+                    }
+                    r
+                }
+                "brake" => {
+                    let mut checks = self.common_checks(c);
+                    match &mut in_force {
+                        Some((it, _, _, verdict, brakes)) => {
+                            *brakes += 1;
+                            let v = if checks.is_empty() { *verdict } else { Verdict::Refuted };
+                            CertificateReport { iteration: c.iteration, decision: c.decision.clone(), verdict: v, families: Vec::new(), checks, continues: Some(*it), own_bounds: Vec::new(), cells: 0, seconds: 0.0 }
+                        }
+                        None => {
+                            let at_rest = c.start.qd.iter().chain(&c.start.qdd).all(|&x| x == 0.0);
+                            if !at_rest {
+                                checks.push("a brake with no plan in force must start at rest".into());
+                            }
+                            if !checks.is_empty() {
+                                CertificateReport::refuted(c.iteration, &c.decision, checks, t0)
+                            } else {
+                                // Holding still: the plan k = 0 from the rest start.
+                                let mut hold = c.clone();
+                                hold.k = Some(vec![0.0; c.start.q.len()]);
+                                hold.intervals = Vec::new();
+                                let r = self.verify_plan_claims(&hold, None);
+                                let settings = PlanSettings { t_p: c.t_p, t_f: c.t_f, n_t: c.n_t, eta: c.eta.clone() };
+                                let start = DesiredState { q: c.start.q.clone(), qd: c.start.qd.clone(), qdd: c.start.qdd.clone() };
+                                in_force = Some((c.iteration, Plan::new(start, vec![0.0; c.start.q.len()], &settings), c.t_p, r.verdict, 0));
+                                CertificateReport { decision: c.decision.clone(), ..r }
+                            }
+                        }
+                    }
+                }
+                d => CertificateReport::refuted(c.iteration, &c.decision, vec![format!("decision {d:?} is neither \"plan\" nor \"brake\"")], t0),
+            };
+            report.seconds = t0.elapsed().as_secs_f64();
+            out.push(report);
+        }
+        out
+    }
+
+    /// Checks every certificate must pass (model, method, timing, tracking,
+    /// contact, obstacles).
+    fn common_checks(&self, c: &Certificate) -> Vec<String> {
+        let m = self.model;
+        let n = m.dof();
+        let mut bad = Vec::new();
+        if c.model_digest != m.digest() {
+            bad.push(format!("model_digest {} is not the model's {} (a different model or parameter box)", c.model_digest, m.digest()));
+        }
+        if c.planning_digest != m.planning_digest() {
+            bad.push(format!("planning_digest {} is not the model's {}", c.planning_digest, m.planning_digest()));
+        }
+        if c.method != "waitr" && c.method != "armour" {
+            bad.push(format!("method {:?} is neither \"waitr\" nor \"armour\"", c.method));
+        }
+        if c.start.q.len() != n || c.start.qd.len() != n || c.start.qdd.len() != n || c.eta.len() != n {
+            bad.push(format!("start and eta must have {n} entries (the model's joints)"));
+            return bad;
+        }
+        if !c.start.q.iter().chain(&c.start.qd).chain(&c.start.qdd).all(|x| x.is_finite()) {
+            bad.push("start is not finite".into());
+        }
+        if !(c.t_f.is_finite() && c.t_f > 0.0 && c.t_p.is_finite() && c.t_p > 0.0 && c.t_p <= c.t_f) {
+            bad.push(format!("timing t_p = {}, t_f = {} must satisfy 0 < t_p ≤ t_f", c.t_p, c.t_f));
+        }
+        if c.n_t == 0 {
+            bad.push("n_t must be positive".into());
+        }
+        if !c.eta.iter().all(|x| x.is_finite() && *x >= 0.0) {
+            bad.push("eta must be finite and non-negative".into());
+        }
+        let tr = &c.tracking;
+        if !close(tr.sigma_m, self.sigma_m) || !close(tr.sigma_max, self.sigma_max) {
+            bad.push(format!("sigma_m = {}, sigma_M = {} are not the model's certified bounds {}, {}", tr.sigma_m, tr.sigma_max, self.sigma_m, self.sigma_max));
+        }
+        match TrackingBounds::new(Gains { k_r: tr.k_r, v_m: tr.v_m, alpha: tr.alpha }, self.sigma_m, self.sigma_max) {
+            Ok(tb) => {
+                for (name, claimed, own) in [("eps", tr.eps, tb.eps), ("eps_p", tr.eps_p, tb.eps_p), ("eps_v", tr.eps_v, tb.eps_v)] {
+                    if !(claimed >= own && claimed.is_finite()) {
+                        bad.push(format!("tracking {name} = {claimed} is below the recomputed bound {own}"));
+                    }
+                }
+            }
+            Err(e) => bad.push(format!("tracking: {}", e.message())),
+        }
+        let ct = &c.contact;
+        if !(ct.mu_s >= 0.0 && ct.mu_s <= m.contact.mu_s.lo()) {
+            bad.push(format!("contact mu_s = {} must lie in [0, {}] (the model's lower end)", ct.mu_s, m.contact.mu_s.lo()));
+        }
+        if !(ct.patch_radius >= 0.0 && ct.patch_radius <= m.contact.patch_radius.lo()) {
+            bad.push(format!("contact patch_radius = {} must lie in [0, {}]", ct.patch_radius, m.contact.patch_radius.lo()));
+        }
+        if !(ct.normal_margin > 0.0 && ct.normal_margin.is_finite()) {
+            bad.push(format!("contact normal_margin = {} must be positive", ct.normal_margin));
+        }
+        for (i, o) in c.obstacles.iter().enumerate() {
+            let finite = o.center.iter().chain(&o.half_extents).chain(o.rotation.iter().flatten()).all(|x| x.is_finite());
+            if !finite || o.half_extents.iter().any(|&h| h < 0.0) {
+                bad.push(format!("obstacle {i} is not a finite box with non-negative half-extents"));
+            }
+        }
+        if c.method == "waitr" && !m.has_object() {
+            bad.push("a waitr certificate needs a model with an object".into());
+        }
+        bad
+    }
+
+    /// Verify one plan certificate in isolation (no chain, no brake logic).
+    pub fn verify_plan(&self, c: &Certificate) -> CertificateReport {
+        let claims = if c.decision == "plan" { Some(c.intervals.as_slice()) } else { None };
+        self.verify_plan_claims(c, claims)
+    }
+
+    /// The verifier's own bounds and sampled values for the plan `c.k` from
+    /// `c.start`, ignoring the certificate's recorded bounds (what an honest
+    /// planner may record; used by tests to build certificates).
+    pub fn bound_plan(&self, c: &Certificate) -> CertificateReport {
+        self.verify_plan_claims(c, None)
+    }
+
+    fn verify_plan_claims(&self, c: &Certificate, claims: Option<&[IntervalBounds]>) -> CertificateReport {
+        let t0 = Instant::now();
+        let mut checks = self.common_checks(c);
+        let n = self.model.dof();
+        let k = match &c.k {
+            Some(k) if k.len() == n => k.clone(),
+            _ => {
+                checks.push(format!("k must have {n} entries"));
+                return CertificateReport::refuted(c.iteration, &c.decision, checks, t0);
+            }
+        };
+        if !k.iter().all(|x| (-1.0..=1.0).contains(x)) {
+            checks.push("k must lie in [-1, 1]^n".into());
+        }
+        if let Some(cl) = claims {
+            if cl.len() != c.n_t {
+                checks.push(format!("{} intervals for n_t = {}", cl.len(), c.n_t));
+            }
+            for (i, b) in cl.iter().enumerate() {
+                let (lo, hi) = (i as f64 * c.t_f / c.n_t as f64, (i + 1) as f64 * c.t_f / c.n_t as f64);
+                let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * c.t_f.abs().max(1.0);
+                if !(near(b.t[0], lo) && near(b.t[1], hi)) {
+                    checks.push(format!("interval {i}: t = [{}, {}] is not T_{i} = [{lo}, {hi}]", b.t[0], b.t[1]));
+                    break;
+                }
+                if let Some((f, _)) = b.families().iter().enumerate().find(|(_, x)| x.is_some_and(|x| !(x.margin == -x.upper) || x.upper.is_nan())) {
+                    checks.push(format!("interval {i}: {} margin is not −upper", FAMILIES[f]));
+                    break;
+                }
+            }
+        }
+        if !checks.is_empty() {
+            return CertificateReport::refuted(c.iteration, &c.decision, checks, t0);
+        }
+        let tr = &c.tracking;
+        let mut tb = TrackingBounds::new(Gains { k_r: tr.k_r, v_m: tr.v_m, alpha: tr.alpha }, self.sigma_m, self.sigma_max).expect("checked above");
+        // The claim covers the certificate's (possibly larger) tracking boxes.
+        tb.eps = tb.eps.max(tr.eps);
+        tb.eps_p = tb.eps_p.max(tr.eps_p);
+        tb.eps_v = tb.eps_v.max(tr.eps_v);
+        let settings = PlanSettings { t_p: c.t_p, t_f: c.t_f, n_t: c.n_t, eta: c.eta.clone() };
+        let start = DesiredState { q: c.start.q.clone(), qd: c.start.qd.clone(), qdd: c.start.qdd.clone() };
+        let contact = c.method == "waitr";
+        let ctx = PlanCtx { plan: Plan::new(start, k, &settings), tb, mu: c.contact.mu_s, rho: c.contact.patch_radius, margin: c.contact.normal_margin, obstacles: &c.obstacles, contact, nt: c.n_t };
+
+        let mut fam: Vec<FamilyReport> = (0..NF).map(|f| FamilyReport::new(contact || f > TIP)).collect();
+        let mut cells = 0usize;
+        let mut own_bounds = Vec::with_capacity(c.n_t);
+        // Collision boxes that cannot be placed make the collision family
+        // undecidable whenever there is an obstacle.
+        let unplaced: Vec<&str> = self.model.collision_boxes.iter().zip(&self.box_frames).filter(|(_, f)| f.is_none()).map(|(b, _)| b.link.as_str()).collect();
+        for i in 0..c.n_t {
+            let claim = claims.and_then(|cl| cl.get(i));
+            let exact = Interval::new(i as f64, (i + 1) as f64).expect("ordered") / Interval::point(c.n_t as f64);
+            let s_range = match claim {
+                Some(b) => exact.hull(Interval::new(b.t[0], b.t[1]).map(|t| t / Interval::point(c.t_f)).unwrap_or(exact)),
+                None => exact,
+            };
+            let s_range = Interval::new(s_range.lo().max(0.0), s_range.hi().min(1.0)).unwrap_or(exact);
+            let need: [bool; NF] = std::array::from_fn(|f| fam[f].required);
+            let bounds = self.bound_cell(&ctx, s_range, 0, need, &mut cells);
+            own_bounds.push(bounds);
+            let sampled = self.sample_interval(&ctx, i);
+            let claimed: [Option<Bound>; NF] = claim.map(|b| b.families()).unwrap_or([None; NF]);
+            for f in 0..NF {
+                let r = &mut fam[f];
+                if !r.required {
+                    continue;
+                }
+                let (v, scale, at) = sampled[f];
+                r.bound = Some(r.bound.map_or(bounds[f], |b| b.max(bounds[f])));
+                r.sampled = Some(r.sampled.map_or(v, |s| s.max(v)));
+                if let Some(b) = claimed[f] {
+                    r.claimed = Some(r.claimed.map_or(b.upper, |x| x.max(b.upper)));
+                }
+                let tol = 1e-9 * (1.0 + scale);
+                if f == COLL && v > 1e-9 {
+                    r.note(Verdict::Refuted, Some(i), format!("a sampled configuration at t = {at:.6} penetrates an obstacle by {v:.3e} m"));
+                } else if f != COLL && v > tol {
+                    r.note(Verdict::Refuted, Some(i), format!("sampled value {v:.6e} > 0 at t = {at:.6}"));
+                }
+                if let Some(b) = claimed[f] {
+                    if b.upper > 0.0 {
+                        r.note(Verdict::Refuted, Some(i), format!("the claimed bound {:.6e} is positive (the certificate admits a violation)", b.upper));
+                    } else if f != COLL && v > b.upper + tol {
+                        r.note(Verdict::Refuted, Some(i), format!("sampled value {v:.6e} at t = {at:.6} exceeds the claimed bound {:.6e}", b.upper));
+                    }
+                } else if claims.is_some() && f != COLL && (f <= TIP || f == TORQ) {
+                    // Joint limits may be unrecorded for joints without
+                    // limits, collision without reachable obstacles; the
+                    // contact families and torque must be recorded.
+                    r.note(Verdict::Refuted, Some(i), "no bound recorded".into());
+                }
+                if f == COLL && !ctx.obstacles.is_empty() && !unplaced.is_empty() {
+                    r.note(Verdict::Unknown, Some(i), format!("collision boxes on {} are not on a frame of the model and cannot be placed", unplaced.join(", ")));
+                } else if !safe(f, bounds[f]) {
+                    r.note(Verdict::Unknown, Some(i), format!("own bound {:.6e} is not {} 0", bounds[f], if f == COLL { "<" } else { "≤" }));
+                }
+            }
+        }
+        let verdict = fam.iter().filter(|f| f.required).map(|f| f.verdict).max().unwrap_or(Verdict::Proved);
+        let families = FAMILIES.iter().zip(fam).map(|(n, f)| (n.to_string(), f)).collect();
+        CertificateReport { iteration: c.iteration, decision: c.decision.clone(), verdict, families, checks, continues: None, own_bounds, cells, seconds: t0.elapsed().as_secs_f64() }
+    }
+
+    /// Sound upper bounds of the families in `need` over `s ∈ s_range`,
+    /// refined by bisection; the maximum over a cover of `s_range`, and the
+    /// smaller of that and the unrefined bound (both are sound).
+    fn bound_cell(&self, ctx: &PlanCtx<'_>, s: Interval, depth: u32, need: [bool; NF], cells: &mut usize) -> [f64; NF] {
+        *cells += 1;
+        let v = self.evaluate_cell(ctx, s, need);
+        let open: [bool; NF] = std::array::from_fn(|f| need[f] && !safe(f, v[f]));
+        if !open.iter().any(|&x| x) || depth >= self.opts.max_depth || *cells >= self.opts.max_cells {
+            return v;
+        }
+        let m = s.mid();
+        let (Ok(left), Ok(right)) = (Interval::new(s.lo(), m), Interval::new(m, s.hi())) else { return v };
+        let a = self.bound_cell(ctx, left, depth + 1, open, cells);
+        let b = self.bound_cell(ctx, right, depth + 1, open, cells);
+        std::array::from_fn(|f| if open[f] { v[f].min(a[f].max(b[f])) } else { v[f] })
+    }
+
+    /// One interval-arithmetic evaluation of the families over `s_range`.
+    /// Families not in `need` come back as `−∞`.
+    fn evaluate_cell(&self, ctx: &PlanCtx<'_>, s_range: Interval, need: [bool; NF]) -> [f64; NF] {
+        let m = self.model;
+        let tb = &ctx.tb;
+        let mut out = [f64::NEG_INFINITY; NF];
+        let d = enclose_plan_interval(&ctx.plan, s_range);
+        let q: Vec<Interval> = d.q.iter().map(|&x| widen(x, tb.eps_p)).collect();
+        let qd: Vec<Interval> = d.qd.iter().map(|&x| widen(x, tb.eps_v)).collect();
+        if need[JPOS] {
+            out[JPOS] = m.joints.iter().zip(&q).filter_map(|(j, x)| j.position_limit.map(|(lo, hi)| sub_up(x.hi(), hi).max(sub_up(lo, x.lo())))).fold(f64::NEG_INFINITY, f64::max);
+        }
+        if need[JVEL] {
+            out[JVEL] = m.joints.iter().zip(&qd).map(|(j, x)| sub_up(x.mag(), j.velocity_limit)).fold(f64::NEG_INFINITY, f64::max);
+        }
+        if need[COLL] {
+            out[COLL] = self.collision_value(&q, ctx.obstacles);
+        }
+        if !(need[SEP] || need[SLIP] || need[TIP] || need[TORQ]) {
+            return out;
+        }
+        // Auxiliary signals: q̇_a = q̇_d + K_r e, q̈_a = q̈_d + K_r ė.
+        let kr = tb.gains.k_r;
+        let qd_a: Vec<Interval> = d.qd.iter().map(|&x| widen(x, mul_up(kr, tb.eps_p))).collect();
+        let qdd_a: Vec<Interval> = d.qdd.iter().map(|&x| widen(x, mul_up(kr, tb.eps_v))).collect();
+        let rho_norm = norm_up(&self.mismatch.rho(&q, &qd, &qd_a, &qdd_a));
+        if need[TORQ] {
+            let radius = add_up(tb.robust_input_bound(rho_norm), mul_up(2.0, ROUNDING_ALLOWANCE));
+            let tau = rnea(&Intervals, m, &self.params_nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau;
+            out[TORQ] = m.joints.iter().zip(&tau).map(|(j, t)| sub_up(add_up(t.mag(), radius), j.torque_limit)).fold(f64::NEG_INFINITY, f64::max);
+        }
+        if (need[SEP] || need[SLIP] || need[TIP]) && m.has_object() {
+            let c_norm = coriolis_norm_bound(m, &q, &qd);
+            let a = tb.acceleration_deviation(rho_norm, c_norm);
+            let qdd: Vec<Interval> = d.qdd.iter().map(|&x| widen(x, a)).collect();
+            let (f, mo) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+            let (fx, fy, fz) = (f.0[0], f.0[1], f.0[2]);
+            let mu2 = Interval::point(ctx.mu).sqr();
+            let r2 = Interval::point(ctx.rho).sqr();
+            out[SEP] = (Interval::point(ctx.margin) - fz).hi();
+            out[SLIP] = (fx.sqr() + fy.sqr() - mu2 * fz.sqr()).hi();
+            out[TIP] = (mo.0[0].sqr() + mo.0[1].sqr() - r2 * fz.sqr()).hi();
+        } else if need[SEP] || need[SLIP] || need[TIP] {
+            out[SEP] = f64::INFINITY;
+            out[SLIP] = f64::INFINITY;
+            out[TIP] = f64::INFINITY;
+        }
+        for (f, x) in out.iter_mut().enumerate() {
+            if need[f] && x.is_nan() {
+                *x = f64::INFINITY;
+            }
+        }
+        out
+    }
+
+    /// `−min over (box, obstacle) of max over axes of the separation's lower
+    /// bound`: negative iff every pair is proved apart for every joint
+    /// position in `q`. `+∞` when a box cannot be placed; `−∞` without obstacles.
+    fn collision_value(&self, q: &[Interval], obstacles: &[BoxObstacle]) -> f64 {
+        if obstacles.is_empty() {
+            return f64::NEG_INFINITY;
+        }
+        let frames = interval_frames(self.model, q);
+        let mut worst = f64::INFINITY;
+        for (b, fi) in self.model.collision_boxes.iter().zip(&self.box_frames) {
+            let Some(fi) = fi else { return f64::INFINITY };
+            let (p, r) = &frames[*fi];
+            let centre = *p + r.mul_vec(IVec3::from_f64(b.center));
+            let axes: [IVec3; 3] = std::array::from_fn(|k| IVec3([r.0[0][k], r.0[1][k], r.0[2][k]]));
+            let gens: [IVec3; 3] = std::array::from_fn(|k| axes[k].scale(Interval::point(b.half_extents[k])));
+            for o in obstacles {
+                let o_axes: [IVec3; 3] = std::array::from_fn(|k| IVec3::from_f64([o.rotation[0][k], o.rotation[1][k], o.rotation[2][k]]));
+                let o_gens: [IVec3; 3] = std::array::from_fn(|k| o_axes[k].scale(Interval::point(o.half_extents[k])));
+                let dvec = IVec3::from_f64(o.center) - centre;
+                let mut cand: Vec<IVec3> = axes.iter().chain(&o_axes).copied().collect();
+                for a in &axes {
+                    for ob in &o_axes {
+                        cand.push(a.cross(*ob));
+                    }
+                }
+                let best = cand
+                    .iter()
+                    .map(|l| {
+                        let ra = gens.iter().fold(Interval::ZERO, |acc, g| acc + l.dot(*g).abs());
+                        let rb = o_gens.iter().fold(Interval::ZERO, |acc, g| acc + l.dot(*g).abs());
+                        (l.dot(dvec).abs() - ra - rb).lo()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                worst = worst.min(best);
+            }
+        }
+        if worst.is_nan() {
+            f64::INFINITY
+        } else {
+            -worst
+        }
+    }
+
+    /// Float samples of every family over interval `i`: per family the
+    /// largest value, the size of its terms (for the tolerance) and the time.
+    fn sample_interval(&self, ctx: &PlanCtx<'_>, i: usize) -> [(f64, f64, f64); NF] {
+        let m = self.model;
+        let n = m.dof();
+        let tb = &ctx.tb;
+        let plan = &ctx.plan;
+        let nt = ctx.nt;
+        let mut best = [(f64::NEG_INFINITY, 0.0, 0.0); NF];
+        let mut keep = |f: usize, v: f64, scale: f64, t: f64| {
+            if v > best[f].0 || best[f].0 == f64::NEG_INFINITY {
+                best[f] = (v, scale, t);
+            }
+        };
+        // Points of the claim's domain: the tracking errors at zero and at
+        // two vertices of the boxes; the acceleration deviation at
+        // K_r ε_v, which every sound acceleration bound a_i exceeds.
+        let a_s = tb.gains.k_r * tb.eps_v;
+        let patterns: [fn(usize) -> f64; 3] = [|_| 0.0, |_| 1.0, |j| if j % 2 == 0 { 1.0 } else { -1.0 }];
+        for frac in [0.0, 0.5, 1.0] {
+            let t = (i as f64 + frac) * plan.t_f / nt as f64;
+            let (qd_d, qdd_d_v, qddd) = plan.eval(t);
+            for (pi, pat) in patterns.iter().enumerate() {
+                for sign in [1.0, -1.0] {
+                    if pi == 0 && sign < 0.0 {
+                        continue;
+                    }
+                    let e: Vec<f64> = (0..n).map(|j| sign * pat(j) * tb.eps_p).collect();
+                    let ed: Vec<f64> = (0..n).map(|j| -sign * pat(j) * tb.eps_v).collect();
+                    let q: Vec<f64> = (0..n).map(|j| qd_d[j] - e[j]).collect();
+                    let qd: Vec<f64> = (0..n).map(|j| qdd_d_v[j] - ed[j]).collect();
+                    let qdd: Vec<f64> = (0..n).map(|j| qddd[j] + sign * pat(j) * a_s).collect();
+                    // Joint limits.
+                    for (j, jt) in m.joints.iter().enumerate() {
+                        if let Some((lo, hi)) = jt.position_limit {
+                            keep(JPOS, (q[j] - hi).max(lo - q[j]), q[j].abs() + lo.abs().max(hi.abs()), t);
+                        }
+                        keep(JVEL, qd[j].abs() - jt.velocity_limit, qd[j].abs() + jt.velocity_limit, t);
+                    }
+                    // Input: the nominal torque, pushed outward by the part
+                    // of the robust term every input bound allows.
+                    let qd_a: Vec<f64> = (0..n).map(|j| qdd_d_v[j] + tb.gains.k_r * e[j]).collect();
+                    let qdd_a: Vec<f64> = (0..n).map(|j| qddd[j] + tb.gains.k_r * ed[j]).collect();
+                    let tau = rnea(&Float, m, &self.nominal_f, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau;
+                    for (j, jt) in m.joints.iter().enumerate() {
+                        let u = tau[j].abs() + tb.robust_extra;
+                        keep(TORQ, u - jt.torque_limit, u + jt.torque_limit, t);
+                    }
+                    if ctx.contact && m.has_object() {
+                        for p in &self.samples {
+                            let (f, mo) = object_wrench(&Float, m, p, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+                            keep(SEP, -f[2] + ctx.margin, f[2].abs() + ctx.margin, t);
+                            let (fxy, fz2) = (f[0] * f[0] + f[1] * f[1], ctx.mu * ctx.mu * f[2] * f[2]);
+                            keep(SLIP, fxy - fz2, fxy + fz2, t);
+                            let (nxy, rz2) = (mo[0] * mo[0] + mo[1] * mo[1], ctx.rho * ctx.rho * f[2] * f[2]);
+                            keep(TIP, nxy - rz2, nxy + rz2, t);
+                        }
+                    }
+                    if !ctx.obstacles.is_empty() {
+                        keep(COLL, self.sampled_penetration(&q, ctx.obstacles), 1.0, t);
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Largest penetration depth (m) of a collision box into an obstacle at
+    /// one configuration (negative: the distance along the best separating
+    /// axis), by the separating-axis test with unit axes in floats.
+    fn sampled_penetration(&self, q: &[f64], obstacles: &[BoxObstacle]) -> f64 {
+        let frames = frame_poses(self.model, q);
+        let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let mut worst = f64::NEG_INFINITY;
+        for (b, fi) in self.model.collision_boxes.iter().zip(&self.box_frames) {
+            let Some(fi) = fi else { continue };
+            let (p, r) = (&frames[*fi].p, &frames[*fi].r);
+            let rc = crate::spatial::mat_vec(r, &b.center);
+            let c = [p[0] + rc[0], p[1] + rc[1], p[2] + rc[2]];
+            let axes: [[f64; 3]; 3] = std::array::from_fn(|k| [r[0][k], r[1][k], r[2][k]]);
+            for o in obstacles {
+                let oa: [[f64; 3]; 3] = std::array::from_fn(|k| [o.rotation[0][k], o.rotation[1][k], o.rotation[2][k]]);
+                let d = [o.center[0] - c[0], o.center[1] - c[1], o.center[2] - c[2]];
+                let mut cand: Vec<[f64; 3]> = axes.iter().chain(&oa).copied().collect();
+                for a in &axes {
+                    for x in &oa {
+                        cand.push([a[1] * x[2] - a[2] * x[1], a[2] * x[0] - a[0] * x[2], a[0] * x[1] - a[1] * x[0]]);
+                    }
+                }
+                let sep = cand
+                    .iter()
+                    .filter_map(|l| {
+                        let len = dot(l, l).sqrt();
+                        (len > 1e-9).then(|| {
+                            let u = [l[0] / len, l[1] / len, l[2] / len];
+                            let ra: f64 = (0..3).map(|k| dot(&u, &axes[k]).abs() * b.half_extents[k]).sum();
+                            let rb: f64 = (0..3).map(|k| dot(&u, &oa[k]).abs() * o.half_extents[k]).sum();
+                            dot(&u, &d).abs() - ra - rb
+                        })
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                worst = worst.max(-sep);
+            }
+        }
+        worst
+    }
+}
+
+/// Interval poses `(p, R)` of the base, every body and the object, for every
+/// joint position in `q` (the same composition as `dynamics::frame_poses`).
+fn interval_frames(model: &Model, q: &[Interval]) -> Vec<(IVec3, IMat3)> {
+    let mut out = vec![(IVec3::from_f64([0.0; 3]), IMat3::IDENTITY)];
+    let (mut p, mut r) = (IVec3::from_f64([0.0; 3]), IMat3::IDENTITY);
+    for (j, joint) in model.joints.iter().enumerate() {
+        p = p + r.mul_vec(IVec3::from_f64(joint.origin_translation));
+        r = r.mul_mat(IMat3::from_f64(joint.origin_rotation)).mul_mat(Intervals.rotation(joint.axis, &q[j], j));
+        out.push((p, r));
+    }
+    if let Some(o) = &model.object {
+        out.push((p + r.mul_vec(IVec3::from_f64(o.translation)), r.mul_mat(IMat3::from_f64(o.rotation))));
+    }
+    out
+}
