@@ -178,3 +178,382 @@ fn verify_benign_plan_proved_and_cli_exit_0() {
     assert!(out.contains("0: Proved") && out.contains("1 proved, 0 refuted, 0 unknown"), "{out}");
 }
 
+
+/// A level start, the benign plan and its honest certificate (shared setup).
+fn benign(model: &Model, v: &Verifier<'_>, obstacles: Vec<BoxObstacle>) -> (DesiredState, Certificate) {
+    let start = DesiredState::at_rest(level_q(model));
+    let c = fill(v, blank(model, &start, Some(benign_k()), &settings(), obstacles));
+    (start, c)
+}
+
+fn verify_one(v: &Verifier<'_>, c: &Certificate, label: &str) -> waitr::certificate::CertificateReport {
+    let r = v.verify_all(std::slice::from_ref(c)).remove(0);
+    print_report(label, &r);
+    r
+}
+
+#[test]
+fn verify_interval_plan_encloses_float_plan() {
+    use waitr::interval::Interval;
+    use waitr::trajectory::{enclose_plan_interval, Plan};
+    let mut r = common::rng(7);
+    use rand::Rng;
+    let mut checked = 0;
+    for _ in 0..50 {
+        let start = DesiredState { q: (0..7).map(|_| r.gen_range(-2.0..2.0)).collect(), qd: (0..7).map(|_| r.gen_range(-1.0..1.0)).collect(), qdd: (0..7).map(|_| r.gen_range(-2.0..2.0)).collect() };
+        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let plan = Plan::new(start, k, &settings());
+        let i = r.gen_range(0..128usize);
+        let s = Interval::new(i as f64, (i + 1) as f64).unwrap() / Interval::point(128.0);
+        let e = enclose_plan_interval(&plan, s);
+        for _ in 0..20 {
+            let t = r.gen_range(s.lo()..=s.hi()) * plan.t_f;
+            let (q, qd, qdd) = plan.eval(t);
+            for j in 0..7 {
+                // Float evaluation error is far below 1e-12 here.
+                let inside = |iv: Interval, x: f64| iv.lo() - 1e-12 <= x && x <= iv.hi() + 1e-12;
+                assert!(inside(e.q[j], q[j]) && inside(e.qd[j], qd[j]) && inside(e.qdd[j], qdd[j]), "t = {t}, joint {j}");
+                // And the enclosure is tight on a 1/128 interval.
+                assert!(e.q[j].width() < 0.5 && e.qdd[j].width() < 5.0);
+                checked += 1;
+            }
+        }
+    }
+    eprintln!("verify interval plan: {checked} samples checked, 0 escapes");
+    assert!(checked >= 7000);
+}
+
+#[test]
+fn verify_unsafe_plans_refuted() {
+    let model = builtin();
+    let v = verifier(&model);
+    let q = level_q(&model);
+    // A fast plan (η = 1.5 rad, k = 1 everywhere) whose certificate claims
+    // it is safe with a small margin on every family.
+    let mut s = settings();
+    s.eta = vec![1.5; 7];
+    let mut c = blank(&model, &DesiredState::at_rest(q.clone()), Some(vec![1.0; 7]), &s, Vec::new());
+    for ib in &mut c.intervals {
+        for b in [&mut ib.separation, &mut ib.slip, &mut ib.tip, &mut ib.joint_position, &mut ib.joint_velocity, &mut ib.torque] {
+            *b = Some(Bound::new(-1e-3));
+        }
+    }
+    let r = verify_one(&v, &c.seal(), "fast plan");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    let sampled_refuted = r.families.iter().filter(|(_, f)| f.verdict == Verdict::Refuted && f.reason.as_deref().is_some_and(|x| x.contains("sampled"))).count();
+    assert!(sampled_refuted >= 2, "{:?}", r.failure());
+    assert!(family(&r, "slip").sampled.unwrap() > 0.0 && family(&r, "joint_velocity").sampled.unwrap() > 0.0);
+
+    // A tilted rest start (the tray at 45°): the object slips while holding
+    // still; the certificate records the verifier's own (positive) bounds.
+    let mut tilted = q.clone();
+    tilted[5] += 0.8;
+    let c = fill(&v, blank(&model, &DesiredState::at_rest(tilted), Some(vec![0.0; 7]), &settings(), Vec::new()));
+    let r = verify_one(&v, &c, "tilted start");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    assert_eq!(family(&r, "slip").verdict, Verdict::Refuted);
+    assert!(family(&r, "slip").sampled.unwrap() > 0.0);
+}
+
+#[test]
+fn verify_tampered_certificates() {
+    let model = builtin();
+    let v = verifier(&model);
+    let (_, c) = benign(&model, &v, Vec::new());
+    // k changed and re-sealed: the digest matches, but the recorded bounds
+    // (tight on the velocity family) are now below the plan's true values.
+    let mut t = c.clone();
+    t.k = Some(vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
+    let r = verify_one(&v, &t.seal(), "k changed, resealed");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    assert!(family(&r, "joint_velocity").reason.as_deref().unwrap().contains("exceeds the claimed bound"));
+    // k changed without re-sealing: rejected by the parser (exit 2).
+    let mut t = c.clone();
+    t.k = Some(vec![1.0; 7]);
+    let line = t.to_line();
+    let err = Certificate::parse_jsonl(&(line + "\n"), "x.jsonl").unwrap_err();
+    assert!(err.message().contains("x.jsonl:1") && err.message().contains("digest"), "{}", err.message());
+    let dir = tmp("unsealed");
+    let p = dir.join("certificates.jsonl");
+    std::fs::write(&p, t.to_line() + "\n").unwrap();
+    let (code, _, e) = cli(&["verify", p.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(e.starts_with("error: ") && e.contains("certificates.jsonl:1") && e.lines().count() == 1, "{e}");
+    // k outside [-1, 1] (re-sealed): refuted by the input checks.
+    let mut t = c.clone();
+    t.k = Some(vec![1.5; 7]);
+    assert_eq!(verify_one(&v, &t.seal(), "k out of range").verdict, Verdict::Refuted);
+    // A smaller tracking bound than the controller gives.
+    let mut t = c.clone();
+    t.tracking.eps_p *= 0.5;
+    let r = verify_one(&v, &t.seal(), "eps_p halved");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    assert!(r.checks.iter().any(|x| x.contains("eps_p")));
+    // A larger friction coefficient than the model's lower end.
+    let mut t = c.clone();
+    t.contact.mu_s = 0.9;
+    assert_eq!(verify_one(&v, &t.seal(), "mu raised").verdict, Verdict::Refuted);
+    // Interval times shifted.
+    let mut t = c.clone();
+    t.intervals[3].t[1] += 1e-3;
+    assert_eq!(verify_one(&v, &t.seal(), "t shifted").verdict, Verdict::Refuted);
+}
+
+#[test]
+fn verify_lowered_bounds_refuted() {
+    let model = builtin();
+    let v = verifier(&model);
+    let (_, c) = benign(&model, &v, Vec::new());
+    for (name, lower) in [("slip", 0usize), ("tip", 1), ("separation", 2), ("torque", 3)] {
+        let mut t = c.clone();
+        for ib in &mut t.intervals {
+            let b = [&mut ib.slip, &mut ib.tip, &mut ib.separation, &mut ib.torque][lower].as_mut().unwrap();
+            // Twice as far from violation as the claim was: below the true value.
+            *b = Bound::new(b.upper * 2.0);
+        }
+        let r = verify_one(&v, &t.seal(), &format!("{name} lowered"));
+        assert_eq!(r.verdict, Verdict::Refuted, "{name}");
+        assert_eq!(family(&r, name).verdict, Verdict::Refuted, "{name}");
+    }
+    // A single interval's bound lowered below its sampled value.
+    let mut t = c.clone();
+    let s = t.intervals[40].slip.unwrap().upper;
+    t.intervals[40].slip = Some(Bound::new(s - 1.0));
+    let r = verify_one(&v, &t.seal(), "one slip bound lowered");
+    assert_eq!(family(&r, "slip").verdict, Verdict::Refuted);
+    assert_eq!(family(&r, "slip").first_interval, Some(40));
+}
+
+#[test]
+fn verify_changed_parameter_box_refuted() {
+    // A certificate made for a model with narrower uncertainty (±1 %): its
+    // bounds are honest for that model but not for the built-in ±3 %.
+    let builtin_model = builtin();
+    let narrow = builtin_model.with_relative_uncertainty(0.01).unwrap();
+    let vn = verifier(&narrow);
+    let (_, c) = benign(&narrow, &vn, Vec::new());
+    assert_eq!(verify_one(&vn, &c, "narrow model, own verifier").verdict, Verdict::Proved);
+    let v = verifier(&builtin_model);
+    let r = verify_one(&v, &c, "narrow certificate, builtin model");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    assert!(r.checks.iter().any(|x| x.contains("model_digest")), "{:?}", r.checks);
+    // The same certificate with the builtin digests forged in: the model
+    // check passes, the bounds are re-proved over the wider box.
+    let mut forged = c.clone();
+    forged.model_digest = builtin_model.digest();
+    let (lo, hi) = eigen(&builtin_model);
+    (forged.tracking.sigma_m, forged.tracking.sigma_max) = (lo, hi);
+    let r = verify_one(&v, &forged.seal(), "narrow certificate, forged digest");
+    assert!(r.checks.is_empty(), "only the bounds may refute it now: {:?}", r.checks);
+}
+
+#[test]
+fn verify_bad_files_exit_2() {
+    let model = builtin();
+    let v = verifier(&model);
+    let (_, c) = benign(&model, &v, Vec::new());
+    let dir = tmp("bad");
+    let good = c.to_line() + "\n";
+    let cases: [(&str, String, &str); 4] = [
+        ("truncated.jsonl", format!("{good}{}", &good[..good.len() / 2]), "truncated.jsonl:2: truncated"),
+        ("empty.jsonl", String::new(), "empty file"),
+        ("invalid.jsonl", format!("{good}{{not json\n"), "invalid.jsonl:2: invalid certificate"),
+        ("cut.jsonl", good[..good.len() - 1].to_string(), "cut.jsonl:1: truncated"),
+    ];
+    for (name, text, expect) in cases {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let (code, out, err) = cli(&["verify", p.to_str().unwrap()]);
+        assert_eq!(code, 2, "{name}: {out}");
+        assert!(err.starts_with("error: ") && err.contains(expect) && err.trim_end().lines().count() == 1, "{name}: {err}");
+    }
+    let (code, _, err) = cli(&["verify", dir.join("missing.jsonl").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing.jsonl") && err.contains("cannot read"), "{err}");
+}
+
+/// The built-in model with only the collision boxes on frames the model
+/// keeps (its gripper and tray boxes sit on merged fixed links).
+fn placeable(model: &Model) -> Model {
+    let mut m = model.clone();
+    let mut names = vec![m.base_link.clone()];
+    names.extend(m.joints.iter().map(|j| j.body_name.clone()));
+    names.extend(m.object.iter().map(|o| o.link_name.clone()));
+    m.collision_boxes.retain(|b| names.contains(&b.link));
+    m
+}
+
+#[test]
+fn verify_collision() {
+    let model = placeable(&builtin());
+    let v = verifier(&model);
+    let q = level_q(&model);
+    let frames = waitr::dynamics::frame_poses(&model, &q);
+    let wrist = frames.iter().find(|f| f.link == "spherical_wrist_2_link").unwrap().p;
+    // An obstacle on the arm: refuted by a sampled configuration.
+    let on_arm = BoxObstacle::axis_aligned(wrist, [0.05, 0.05, 0.05]);
+    let c = fill(&v, blank(&model, &DesiredState::at_rest(q.clone()), Some(benign_k()), &settings(), vec![on_arm]));
+    let r = verify_one(&v, &c, "obstacle on the arm");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    assert_eq!(family(&r, "collision").verdict, Verdict::Refuted);
+    // Far away (and rotated): proved apart.
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let far = BoxObstacle { center: [1.2, -0.9, 0.4], half_extents: [0.2, 0.1, 0.3], rotation: [[s, -s, 0.0], [s, s, 0.0], [0.0, 0.0, 1.0]] };
+    let (_, c) = benign(&model, &v, vec![far.clone()]);
+    let r = verify_one(&v, &c, "obstacle far away");
+    assert_eq!(r.verdict, Verdict::Proved, "{:?}", r.failure());
+    // Close but clear: 8 cm beyond the arm's largest x at the start.
+    let max_x = model
+        .collision_boxes
+        .iter()
+        .filter_map(|b| {
+            let f = frames.iter().find(|f| f.link == b.link)?;
+            let c = waitr::spatial::mat_vec(&f.r, &b.center);
+            Some(f.p[0] + c[0] + (0..3).map(|k| (f.r[0][k] * b.half_extents[k]).abs()).sum::<f64>())
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    let near = BoxObstacle::axis_aligned([max_x + 0.08 + 0.1, wrist[1], wrist[2]], [0.1, 0.1, 0.1]);
+    let (_, c) = benign(&model, &v, vec![near]);
+    let r = verify_one(&v, &c, "obstacle 8 cm away");
+    assert!(r.verdict != Verdict::Refuted, "{:?}", r.failure());
+    // The built-in model itself: boxes on merged links cannot be placed, so
+    // with an obstacle the collision family is Unknown, never Proved.
+    let full = builtin();
+    let vf = verifier(&full);
+    let (_, c) = benign(&full, &vf, vec![far]);
+    let r = verify_one(&vf, &c, "builtin, obstacle far away");
+    assert_eq!(family(&r, "collision").verdict, Verdict::Unknown);
+    assert!(family(&r, "collision").reason.as_deref().unwrap().contains("tray_link"));
+}
+
+#[test]
+fn verify_brakes_chains_and_methods() {
+    let model = builtin();
+    let v = verifier(&model);
+    let (start, c0) = benign(&model, &v, Vec::new());
+    // Plan, brake (continues it), then a plan from the first plan's state at 2 t_p.
+    let plan0 = waitr::trajectory::Plan::new(start.clone(), benign_k(), &settings());
+    let mut brake = blank(&model, &start, None, &settings(), Vec::new());
+    brake.iteration = 1;
+    let (q, qd, qdd) = plan0.eval(2.0 * settings().t_p);
+    let mut c2 = fill(&v, blank(&model, &DesiredState { q, qd, qdd }, Some(vec![0.0; 7]), &settings(), Vec::new()));
+    c2.iteration = 2;
+    let c2 = c2.seal();
+    let rs = v.verify_all(&[c0.clone(), brake.clone().seal(), c2.clone()]);
+    for r in &rs {
+        print_report(&format!("chain {}", r.iteration), r);
+    }
+    assert!(rs.iter().all(|r| r.verdict == Verdict::Proved), "{:?}", rs.iter().map(|r| r.failure()).collect::<Vec<_>>());
+    assert_eq!(rs[1].continues, Some(0));
+    // Without the brake, the third certificate's start is wrong (it is the
+    // state at 2 t_p, not t_p): refuted by the chain check.
+    let rs = v.verify_all(&[c0.clone(), c2.clone()]);
+    assert_eq!(rs[1].verdict, Verdict::Refuted);
+    assert!(rs[1].checks.iter().any(|x| x.contains("start")), "{:?}", rs[1].checks);
+    // A brake continuing a refuted plan is refuted.
+    let mut bad = c0.clone();
+    bad.intervals[0].slip = Some(Bound::new(-1e3));
+    let rs = v.verify_all(&[bad.seal(), brake.clone().seal()]);
+    assert_eq!(rs[1].verdict, Verdict::Refuted);
+    // A brake as the first iteration: at rest it holds still (proved); moving, nothing is in force.
+    let rs = v.verify_all(&[brake.clone().seal()]);
+    assert_eq!(rs[0].verdict, Verdict::Proved, "{:?}", rs[0].failure());
+    let mut moving = brake.clone();
+    moving.start.qd[0] = 0.1;
+    assert_eq!(v.verify_all(&[moving.seal()])[0].verdict, Verdict::Refuted);
+    // ARMOUR certificates need no contact bounds; WAITR ones do.
+    let mut armour = c0.clone();
+    armour.method = "armour".into();
+    for ib in &mut armour.intervals {
+        ib.separation = None;
+        ib.slip = None;
+        ib.tip = None;
+    }
+    assert_eq!(verify_one(&v, &armour.clone().seal(), "armour").verdict, Verdict::Proved);
+    armour.method = "waitr".into();
+    let r = verify_one(&v, &armour.seal(), "waitr without contact bounds");
+    assert_eq!(r.verdict, Verdict::Refuted);
+    // The CLI over the whole chain: exit 0; with a refuted certificate: exit 1.
+    let dir = tmp("chain");
+    write_jsonl(&dir, &[c0.clone(), brake.clone().seal(), c2.clone()]);
+    let (code, out, _) = cli(&["verify", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}");
+    let dir = tmp("chain-bad");
+    write_jsonl(&dir, &[c0, c2]);
+    let (code, out, _) = cli(&["verify", dir.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 1, "{out}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((doc["proved"].as_u64(), doc["refuted"].as_u64()), (Some(1), Some(1)));
+}
+
+/// Forbidden imports of the verifier (layering: the set code must not be
+/// able to prove itself right). Comments are skipped.
+fn layering_violations(source: &str) -> Vec<String> {
+    const FORBIDDEN: [&str; 7] = ["crate::pz", "crate::reach", "crate::constraints", "crate::planner", "enclose_interval", "Pzs", "waitr::"];
+    source
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .flat_map(|code| FORBIDDEN.iter().filter(move |f| code.contains(*f)).map(move |f| format!("{f} in: {}", code.trim())))
+        .collect()
+}
+
+#[test]
+fn verify_layering() {
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/certificate/verify.rs")).unwrap();
+    let bad = layering_violations(&src);
+    assert!(bad.is_empty(), "verify.rs imports set code: {bad:?}");
+    // Its only `use`s are the allowed modules.
+    let allowed = ["super::format", "crate::interval", "crate::model", "crate::dynamics", "crate::trajectory", "crate::control", "crate::spatial", "crate::error", "std::"];
+    for l in src.lines().filter(|l| l.trim_start().starts_with("use ")) {
+        let path = l.trim_start().trim_start_matches("use ");
+        assert!(allowed.iter().any(|a| path.starts_with(a)), "verify.rs: {l}");
+    }
+    // The trajectory evaluator it relies on must not build PZs either.
+    let ev = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/trajectory/interval_eval.rs")).unwrap();
+    assert!(layering_violations(&ev).is_empty() && !ev.contains("pz::"));
+    // The check itself catches a violation (and ignores one in a comment).
+    assert_eq!(layering_violations("use crate::pz::Pz;\n// crate::reach in a comment\n").len(), 1);
+    assert_eq!(layering_violations("let x = crate::constraints::contact::h();").len(), 1);
+}
+
+#[test]
+fn verify_benign_plan_statistics() {
+    // Random plans (k ∈ [−1, 1]^7, η = π/72) from the level start, at rest
+    // and moving slowly: how often the verifier proves them, and how long
+    // one certificate takes. None may be refuted (they are safe: a
+    // refutation here would be a false one).
+    use rand::Rng;
+    let model = builtin();
+    let v = verifier(&model);
+    let q = level_q(&model);
+    let mut r = common::rng(11);
+    let (mut proved, mut unknown, mut refuted, mut seconds, mut cells) = (0, 0, 0, 0.0, 0);
+    let n = 24;
+    for i in 0..n {
+        let moving = i % 2 == 1;
+        let start = DesiredState {
+            q: q.clone(),
+            qd: (0..7).map(|_| if moving { r.gen_range(-0.05..0.05) } else { 0.0 }).collect(),
+            qdd: (0..7).map(|_| if moving { r.gen_range(-0.1..0.1) } else { 0.0 }).collect(),
+        };
+        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let c = blank(&model, &start, Some(k), &settings(), Vec::new());
+        let rep = v.bound_plan(&c);
+        seconds += rep.seconds;
+        cells += rep.cells;
+        match rep.verdict {
+            Verdict::Proved => proved += 1,
+            Verdict::Unknown => {
+                unknown += 1;
+                eprintln!("verify statistics: plan {i} unknown: {:?}", rep.failure());
+            }
+            Verdict::Refuted => {
+                refuted += 1;
+                eprintln!("verify statistics: plan {i} refuted: {:?}", rep.failure());
+            }
+        }
+    }
+    eprintln!("verify statistics: {n} benign plans: {proved} proved, {unknown} unknown, {refuted} refuted; {:.3} s and {} cells per certificate", seconds / n as f64, cells / n);
+    assert_eq!(refuted, 0);
+    assert!(proved >= n / 2, "only {proved} of {n} benign plans proved");
+}

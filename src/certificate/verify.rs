@@ -58,7 +58,7 @@ pub struct VerifyOptions {
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { max_depth: 6, max_cells: 20_000 }
+        VerifyOptions { max_depth: 6, max_cells: 8_000 }
     }
 }
 
@@ -74,6 +74,11 @@ pub struct FamilyReport {
     pub sampled: Option<f64>,
     /// Largest claimed upper bound.
     pub claimed: Option<f64>,
+    /// Whether the verifier's own bound is at most the claimed bound in every
+    /// interval that records one (informational: `Proved` certifies the
+    /// constraint `≤ 0`, while a claimed bound below the true value is only
+    /// caught by sampling). Not meaningful for collision.
+    pub claims_confirmed: bool,
     /// First interval whose answer is not `Proved`.
     pub first_interval: Option<usize>,
     pub reason: Option<String>,
@@ -81,7 +86,7 @@ pub struct FamilyReport {
 
 impl FamilyReport {
     fn new(required: bool) -> Self {
-        FamilyReport { verdict: Verdict::Proved, required, bound: None, sampled: None, claimed: None, first_interval: None, reason: None }
+        FamilyReport { verdict: Verdict::Proved, required, bound: None, sampled: None, claimed: None, claims_confirmed: true, first_interval: None, reason: None }
     }
 
     fn note(&mut self, verdict: Verdict, interval: Option<usize>, reason: String) {
@@ -454,11 +459,16 @@ impl<'m> Verifier<'m> {
                 None => exact,
             };
             let s_range = Interval::new(s_range.lo().max(0.0), s_range.hi().min(1.0)).unwrap_or(exact);
-            let need: [bool; NF] = std::array::from_fn(|f| fam[f].required);
-            let bounds = self.bound_cell(&ctx, s_range, 0, need, &mut cells);
-            own_bounds.push(bounds);
             let sampled = self.sample_interval(&ctx, i);
             let claimed: [Option<Bound>; NF] = claim.map(|b| b.families()).unwrap_or([None; NF]);
+            let need: [bool; NF] = std::array::from_fn(|f| fam[f].required);
+            // Refining a family that a sample already refutes cannot change
+            // its answer: bound it once, without bisection.
+            // Nor can refining collision when a box cannot be placed.
+            let placed = unplaced.is_empty() || ctx.obstacles.is_empty();
+            let refine: [bool; NF] = std::array::from_fn(|f| need[f] && fam[f].verdict != Verdict::Refuted && sampled[f].0 <= 0.0 && (f != COLL || placed));
+            let bounds = self.bound_cell(&ctx, s_range, 0, need, refine, &mut cells);
+            own_bounds.push(bounds);
             for f in 0..NF {
                 let r = &mut fam[f];
                 if !r.required {
@@ -469,6 +479,7 @@ impl<'m> Verifier<'m> {
                 r.sampled = Some(r.sampled.map_or(v, |s| s.max(v)));
                 if let Some(b) = claimed[f] {
                     r.claimed = Some(r.claimed.map_or(b.upper, |x| x.max(b.upper)));
+                    r.claims_confirmed &= f != COLL && bounds[f] <= b.upper;
                 }
                 let tol = 1e-9 * (1.0 + scale);
                 if f == COLL && v > 1e-9 {
@@ -501,19 +512,19 @@ impl<'m> Verifier<'m> {
     }
 
     /// Sound upper bounds of the families in `need` over `s ∈ s_range`,
-    /// refined by bisection; the maximum over a cover of `s_range`, and the
+    /// those in `refine` refined by bisection; the maximum over a cover of `s_range`, and the
     /// smaller of that and the unrefined bound (both are sound).
-    fn bound_cell(&self, ctx: &PlanCtx<'_>, s: Interval, depth: u32, need: [bool; NF], cells: &mut usize) -> [f64; NF] {
+    fn bound_cell(&self, ctx: &PlanCtx<'_>, s: Interval, depth: u32, need: [bool; NF], refine: [bool; NF], cells: &mut usize) -> [f64; NF] {
         *cells += 1;
         let v = self.evaluate_cell(ctx, s, need);
-        let open: [bool; NF] = std::array::from_fn(|f| need[f] && !safe(f, v[f]));
+        let open: [bool; NF] = std::array::from_fn(|f| need[f] && refine[f] && !safe(f, v[f]));
         if !open.iter().any(|&x| x) || depth >= self.opts.max_depth || *cells >= self.opts.max_cells {
             return v;
         }
         let m = s.mid();
         let (Ok(left), Ok(right)) = (Interval::new(s.lo(), m), Interval::new(m, s.hi())) else { return v };
-        let a = self.bound_cell(ctx, left, depth + 1, open, cells);
-        let b = self.bound_cell(ctx, right, depth + 1, open, cells);
+        let a = self.bound_cell(ctx, left, depth + 1, open, open, cells);
+        let b = self.bound_cell(ctx, right, depth + 1, open, open, cells);
         std::array::from_fn(|f| if open[f] { v[f].min(a[f].max(b[f])) } else { v[f] })
     }
 
