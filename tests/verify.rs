@@ -556,4 +556,21 @@ fn verify_benign_plan_statistics() {
     eprintln!("verify statistics: {n} benign plans: {proved} proved, {unknown} unknown, {refuted} refuted; {:.3} s and {} cells per certificate", seconds / n as f64, cells / n);
     assert_eq!(refuted, 0);
     assert!(proved >= n / 2, "only {proved} of {n} benign plans proved");
+    // Harder plans (η = π/24, starts moving at up to 0.3 rad/s, 0.5 rad/s²),
+    // not known to be safe: reported only, to show where time bisection
+    // stops deciding (the tracking-error box, not time, then dominates).
+    let mut counts = [0usize; 3];
+    let (mut seconds, mut cells) = (0.0, 0);
+    let mut s = settings();
+    s.eta = vec![std::f64::consts::PI / 24.0; 7];
+    let m = 8;
+    for _ in 0..m {
+        let start = DesiredState { q: q.clone(), qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(), qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect() };
+        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let rep = v.bound_plan(&blank(&model, &start, Some(k), &s, Vec::new()));
+        counts[rep.verdict as usize] += 1;
+        seconds += rep.seconds;
+        cells += rep.cells;
+    }
+    eprintln!("verify statistics: {m} harder plans: {} proved, {} unknown, {} refuted; {:.3} s and {} cells per certificate", counts[0], counts[1], counts[2], seconds / m as f64, cells / m);
 }
