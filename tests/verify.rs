@@ -574,3 +574,50 @@ fn verify_benign_plan_statistics() {
     }
     eprintln!("verify statistics: {m} harder plans: {} proved, {} unknown, {} refuted; {:.3} s and {} cells per certificate", counts[0], counts[1], counts[2], seconds / m as f64, cells / m);
 }
+
+/// Level the tray by coordinate descent on wrist joints 5 and 6 (as the
+/// planner tests do).
+fn level_from(model: &Model, q: Vec<f64>) -> Vec<f64> {
+    let p = model.nominal_params(&Float);
+    let z = vec![0.0; 7];
+    let tilt = |q: &[f64]| {
+        let (f, _) = object_wrench(&Float, model, &p, &RneaInput { q, qd: &z, qd_aux: None, qdd: &z, gravity: true });
+        (f[0] * f[0] + f[1] * f[1]).sqrt() / f[2].max(1e-9)
+    };
+    let v = tilt(&q);
+    coordinate_descent(q, v, 0.2, 1e-7, 4..6, |_, x| x, tilt).0
+}
+
+#[test]
+fn verify_planner_certificates() {
+    // The planner's own certificates of a short free-space trial, verified
+    // independently (and through the CLI): all proved, chain included.
+    use waitr::planner::{run_trial, Method, NominalExecutor, Planner, PlannerSettings, TrialSettings};
+    let model = builtin();
+    let (lo, hi) = eigen(&model);
+    let tb = TrackingBounds::new(Gains::default(), lo, hi).unwrap();
+    let mut s = PlannerSettings::for_model(&model, Method::Waitr);
+    s.time_limit = Some(std::time::Duration::from_secs(30));
+    let p = Planner::new(&model, tb, s, Vec::new());
+    let start = level_from(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let goal = level_from(&model, vec![0.25, -0.35, 0.1, -1.35, 0.0, 0.5, 0.0]);
+    let mut hlp = |q: &[f64], g: &[f64]| -> Vec<f64> {
+        let d = q.iter().zip(g).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+        let f = if d > 0.1 { 0.1 / d } else { 1.0 };
+        q.iter().zip(g).map(|(a, b)| a + f * (b - a)).collect()
+    };
+    let rec = run_trial(&p, &start, &goal, &mut hlp, &mut NominalExecutor::default(), &TrialSettings { max_iterations: 4, ..TrialSettings::default() }).unwrap();
+    let v = verifier(&model);
+    let reports = v.verify_all(&rec.certificates);
+    for r in &reports {
+        print_report(&format!("planner iteration {}", r.iteration), r);
+    }
+    let mean = reports.iter().map(|r| r.seconds).sum::<f64>() / reports.len() as f64;
+    eprintln!("verify planner certificates: {} certificates, {:.3} s each", reports.len(), mean);
+    assert!(!reports.is_empty());
+    assert!(reports.iter().all(|r| r.verdict == Verdict::Proved), "{:?}", reports.iter().map(|r| r.failure()).collect::<Vec<_>>());
+    let dir = tmp("planner");
+    write_jsonl(&dir, &rec.certificates);
+    let (code, out, err) = cli(&["verify", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+}
