@@ -293,6 +293,14 @@ fn verify_tampered_certificates() {
     let mut t = c.clone();
     t.contact.mu_s = 0.9;
     assert_eq!(verify_one(&v, &t.seal(), "mu raised").verdict, Verdict::Refuted);
+    // Absurd but finite inputs: no panic, never Proved.
+    let mut t = c.clone();
+    t.start.q[1] = 1e300;
+    t.start.qd[2] = -1e300;
+    assert_ne!(verify_one(&v, &t.seal(), "absurd start").verdict, Verdict::Proved);
+    let mut t = c.clone();
+    t.t_f = 1e-300;
+    assert_ne!(verify_one(&v, &t.seal(), "absurd t_f").verdict, Verdict::Proved);
     // Interval times shifted.
     let mut t = c.clone();
     t.intervals[3].t[1] += 1e-3;

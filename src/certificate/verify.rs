@@ -276,7 +276,8 @@ impl<'m> Verifier<'m> {
                     }
                     if let Some(k) = &c.k {
                         let settings = PlanSettings { t_p: c.t_p, t_f: c.t_f, n_t: c.n_t, eta: c.eta.clone() };
-                        if c.start.q.len() == k.len() && c.t_f > 0.0 {
+                        let n = k.len();
+                        if c.start.q.len() == n && c.start.qd.len() == n && c.start.qdd.len() == n && c.eta.len() == n && c.t_f > 0.0 {
                             let start = DesiredState { q: c.start.q.clone(), qd: c.start.qd.clone(), qdd: c.start.qdd.clone() };
                             in_force = Some((c.iteration, Plan::new(start, k.clone(), &settings), c.t_p, r.verdict, 0));
                         }
@@ -636,7 +637,8 @@ impl<'m> Verifier<'m> {
         let nt = ctx.nt;
         let mut best = [(f64::NEG_INFINITY, 0.0, 0.0); NF];
         let mut keep = |f: usize, v: f64, scale: f64, t: f64| {
-            if v > best[f].0 || best[f].0 == f64::NEG_INFINITY {
+            // A NaN sample (overflowing inputs) shows nothing either way.
+            if !v.is_nan() && (v > best[f].0 || best[f].0 == f64::NEG_INFINITY) {
                 best[f] = (v, scale, t);
             }
         };
