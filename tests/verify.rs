@@ -565,8 +565,8 @@ fn verify_benign_plan_statistics() {
     assert_eq!(refuted, 0);
     assert!(proved >= n / 2, "only {proved} of {n} benign plans proved");
     // Harder plans (η = π/24, starts moving at up to 0.3 rad/s, 0.5 rad/s²),
-    // not known to be safe: reported only, to show where time bisection
-    // stops deciding (the tracking-error box, not time, then dominates).
+    // not known to be safe: counts reported (these need the tracking-error
+    // box bisected, not only time), bounds checked against samples.
     let mut counts = [0usize; 3];
     let (mut seconds, mut cells) = (0.0, 0);
     let mut s = settings();
@@ -576,6 +576,11 @@ fn verify_benign_plan_statistics() {
         let start = DesiredState { q: q.clone(), qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(), qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect() };
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let rep = v.bound_plan(&blank(&model, &start, Some(k), &s, Vec::new()));
+        // The bisected bounds (time and tracking-error box) still cover the
+        // verifier's own float samples of the claim's domain.
+        for (name, f) in rep.families.iter().filter(|(n, f)| f.required && n != "collision") {
+            assert!(f.sampled.unwrap() <= f.bound.unwrap(), "{name}: sampled {:?} above the bound {:?}", f.sampled, f.bound);
+        }
         counts[rep.verdict as usize] += 1;
         seconds += rep.seconds;
         cells += rep.cells;

@@ -52,13 +52,18 @@ impl std::fmt::Display for Verdict {
 pub struct VerifyOptions {
     /// Deepest time bisection of one interval (`2^depth` pieces at most).
     pub max_depth: u32,
+    /// Time bisections of a piece before its tracking-error box is split.
+    pub time_depth: u32,
+    /// Deepest bisection of the tracking-error box (one dimension per level,
+    /// the dimensions ranked by how much collapsing each tightens the bound).
+    pub state_depth: u32,
     /// Interval cells evaluated per certificate before refinement stops.
     pub max_cells: usize,
 }
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { max_depth: 6, max_cells: 8_000 }
+        VerifyOptions { max_depth: 6, time_depth: 3, state_depth: 12, max_cells: 8_000 }
     }
 }
 
@@ -175,6 +180,64 @@ struct PlanCtx<'c> {
     nt: usize,
 }
 
+/// A piece of one interval's domain: a time range (in `s = t/t_f`) and
+/// sub-boxes of the normalised tracking errors. The state is
+/// `q = q_d + ε_p x_p`, `q̇ = q̇_d + ε_v x_v`, `q̈ = q̈_d + a_ref x_a` with
+/// `x ∈ [−1, 1]^n` each, where `a_ref` is the acceleration bound of the
+/// whole interval (fixed, so that halves of a cell cover it); each cell
+/// intersects its acceleration box with its own, smaller, bound `±a`.
+#[derive(Clone, Debug)]
+struct Cell {
+    s: Interval,
+    xp: Vec<Interval>,
+    xv: Vec<Interval>,
+    xa: Vec<Interval>,
+    /// `None` at the root (which computes it).
+    a_ref: Option<f64>,
+}
+
+impl Cell {
+    fn whole(s: Interval, n: usize) -> Self {
+        Cell { s, xp: vec![Interval::UNIT; n], xv: vec![Interval::UNIT; n], xa: vec![Interval::UNIT; n], a_ref: None }
+    }
+
+    /// Dimension `d` of the state part: `0..n` positions, `n..2n`
+    /// velocities, `2n..3n` accelerations.
+    fn dim(&mut self, d: usize) -> &mut Interval {
+        let n = self.xp.len();
+        match d / n {
+            0 => &mut self.xp[d],
+            1 => &mut self.xv[d - n],
+            _ => &mut self.xa[d - 2 * n],
+        }
+    }
+
+    /// The two halves along dimension `d` (`None` if it cannot be split).
+    fn split(&self, d: Option<usize>) -> Option<(Cell, Cell)> {
+        let (mut a, mut b) = (self.clone(), self.clone());
+        let iv = match d {
+            None => self.s,
+            Some(d) => *a.dim(d),
+        };
+        let m = iv.mid();
+        let (lo, hi) = (Interval::new(iv.lo(), m).ok()?, Interval::new(m, iv.hi()).ok()?);
+        if lo == iv || hi == iv {
+            return None;
+        }
+        match d {
+            None => {
+                a.s = lo;
+                b.s = hi;
+            }
+            Some(d) => {
+                *a.dim(d) = lo;
+                *b.dim(d) = hi;
+            }
+        }
+        Some((a, b))
+    }
+}
+
 /// The verifier for one model.
 pub struct Verifier<'m> {
     model: &'m Model,
@@ -194,10 +257,6 @@ pub struct Verifier<'m> {
 
 fn norm_up(v: &[f64]) -> f64 {
     sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
-}
-
-fn widen(x: Interval, r: f64) -> Interval {
-    x + Interval::new(-r, r).expect("radius is non-negative")
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -468,7 +527,7 @@ impl<'m> Verifier<'m> {
             // Nor can refining collision when a box cannot be placed.
             let placed = unplaced.is_empty() || ctx.obstacles.is_empty();
             let refine: [bool; NF] = std::array::from_fn(|f| need[f] && fam[f].verdict != Verdict::Refuted && sampled[f].0 <= 0.0 && (f != COLL || placed));
-            let bounds = self.bound_cell(&ctx, s_range, 0, need, refine, &mut cells);
+            let bounds = self.bound_cell(&ctx, &Cell::whole(s_range, n), (0, 0), need, refine, &mut None, &mut cells);
             own_bounds.push(bounds);
             for f in 0..NF {
                 let r = &mut fam[f];
@@ -512,32 +571,86 @@ impl<'m> Verifier<'m> {
         CertificateReport { iteration: c.iteration, decision: c.decision.clone(), verdict, families, checks, continues: None, own_bounds, cells, seconds: t0.elapsed().as_secs_f64() }
     }
 
-    /// Sound upper bounds of the families in `need` over `s ∈ s_range`,
-    /// those in `refine` refined by bisection; the maximum over a cover of `s_range`, and the
+    /// Sound upper bounds of the families in `need` over the cell, those in
+    /// `refine` refined by bisection (time first, then the tracking-error
+    /// box, then time again): the maximum over a cover of the cell, and the
     /// smaller of that and the unrefined bound (both are sound).
-    fn bound_cell(&self, ctx: &PlanCtx<'_>, s: Interval, depth: u32, need: [bool; NF], refine: [bool; NF], cells: &mut usize) -> [f64; NF] {
+    /// `depth = (time, state)` bisections so far; `ranking` is the order in
+    /// which state dimensions are split (computed once per interval).
+    #[allow(clippy::too_many_arguments)]
+    fn bound_cell(&self, ctx: &PlanCtx<'_>, cell: &Cell, depth: (u32, u32), need: [bool; NF], refine: [bool; NF], ranking: &mut Option<Vec<usize>>, cells: &mut usize) -> [f64; NF] {
         *cells += 1;
-        let v = self.evaluate_cell(ctx, s, need);
+        let (v, a) = self.evaluate_cell(ctx, cell, need);
         let open: [bool; NF] = std::array::from_fn(|f| need[f] && refine[f] && !safe(f, v[f]));
-        if !open.iter().any(|&x| x) || depth >= self.opts.max_depth || *cells >= self.opts.max_cells {
+        if !open.iter().any(|&x| x) || *cells >= self.opts.max_cells {
             return v;
         }
-        let m = s.mid();
-        let (Ok(left), Ok(right)) = (Interval::new(s.lo(), m), Interval::new(m, s.hi())) else { return v };
-        let a = self.bound_cell(ctx, left, depth + 1, open, open, cells);
-        let b = self.bound_cell(ctx, right, depth + 1, open, open, cells);
+        let (td, sd) = depth;
+        let o = &self.opts;
+        // Only the dynamic families depend on the acceleration box and gain
+        // from splitting the state; joint limits are exact in it already.
+        let state_helps = open[SEP] || open[SLIP] || open[TIP] || open[TORQ] || open[COLL];
+        let split_state = state_helps && sd < o.state_depth && (td >= o.time_depth.min(o.max_depth));
+        let split = if split_state {
+            if ranking.is_none() {
+                *ranking = Some(self.rank_dimensions(ctx, cell, open, &v, a, cells));
+            }
+            let r = ranking.as_ref().expect("set above");
+            let d = r[sd as usize % r.len()];
+            cell.split(Some(d)).map(|h| (h, (td, sd + 1)))
+        } else if td < o.max_depth {
+            cell.split(None).map(|h| (h, (td + 1, sd)))
+        } else {
+            None
+        };
+        let Some(((mut left, mut right), next)) = split else { return v };
+        // Children keep the root's normalisation of the acceleration box.
+        left.a_ref = cell.a_ref.or(a);
+        right.a_ref = left.a_ref;
+        let a = self.bound_cell(ctx, &left, next, open, open, ranking, cells);
+        let b = self.bound_cell(ctx, &right, next, open, open, ranking, cells);
         std::array::from_fn(|f| if open[f] { v[f].min(a[f].max(b[f])) } else { v[f] })
     }
 
-    /// One interval-arithmetic evaluation of the families over `s_range`.
+    /// State dimensions ordered by how much the open families' bounds drop
+    /// when that dimension is collapsed to its midpoint (a heuristic: the
+    /// order only steers the bisection, every piece is still bounded soundly).
+    fn rank_dimensions(&self, ctx: &PlanCtx<'_>, cell: &Cell, open: [bool; NF], v: &[f64; NF], v_a: Option<f64>, cells: &mut usize) -> Vec<usize> {
+        let n = cell.xp.len();
+        let mut gain: Vec<(f64, usize)> = (0..3 * n)
+            .map(|d| {
+                let mut c = cell.clone();
+                let mid = c.dim(d).mid();
+                *c.dim(d) = Interval::point(mid);
+                *cells += 1;
+                c.a_ref = cell.a_ref.or(v_a);
+                let (w, _) = self.evaluate_cell(ctx, &c, open);
+                let g: f64 = (0..NF).filter(|&f| open[f]).map(|f| (v[f] - w[f]) / v[f].abs().max(1e-12)).filter(|x| x.is_finite()).sum();
+                (g, d)
+            })
+            .collect();
+        gain.sort_by(|a, b| b.0.total_cmp(&a.0));
+        // Keep the dimensions that matter (cycling through them as the depth grows).
+        let keep: Vec<usize> = gain.iter().take(4).filter(|(g, _)| *g > 0.0).map(|&(_, d)| d).collect();
+        if keep.is_empty() {
+            vec![gain[0].1]
+        } else {
+            keep
+        }
+    }
+
+    /// One interval-arithmetic evaluation of the families over a cell.
     /// Families not in `need` come back as `−∞`.
-    fn evaluate_cell(&self, ctx: &PlanCtx<'_>, s_range: Interval, need: [bool; NF]) -> [f64; NF] {
+    /// Also returns the acceleration bound `a` of the cell (if computed).
+    fn evaluate_cell(&self, ctx: &PlanCtx<'_>, cell: &Cell, need: [bool; NF]) -> ([f64; NF], Option<f64>) {
         let m = self.model;
         let tb = &ctx.tb;
         let mut out = [f64::NEG_INFINITY; NF];
-        let d = enclose_plan_interval(&ctx.plan, s_range);
-        let q: Vec<Interval> = d.q.iter().map(|&x| widen(x, tb.eps_p)).collect();
-        let qd: Vec<Interval> = d.qd.iter().map(|&x| widen(x, tb.eps_v)).collect();
+        let d = enclose_plan_interval(&ctx.plan, cell.s);
+        let (ep, ev) = (Interval::point(tb.eps_p), Interval::point(tb.eps_v));
+        // q − q_d = ε_p x_p = −e and q̇ − q̇_d = ε_v x_v = −ė.
+        let q: Vec<Interval> = d.q.iter().zip(&cell.xp).map(|(&x, &p)| x + ep * p).collect();
+        let qd: Vec<Interval> = d.qd.iter().zip(&cell.xv).map(|(&x, &p)| x + ev * p).collect();
         if need[JPOS] {
             out[JPOS] = m.joints.iter().zip(&q).filter_map(|(j, x)| j.position_limit.map(|(lo, hi)| sub_up(x.hi(), hi).max(sub_up(lo, x.lo())))).fold(f64::NEG_INFINITY, f64::max);
         }
@@ -548,22 +661,36 @@ impl<'m> Verifier<'m> {
             out[COLL] = self.collision_value(&q, ctx.obstacles);
         }
         if !(need[SEP] || need[SLIP] || need[TIP] || need[TORQ]) {
-            return out;
+            return (out, None);
         }
         // Auxiliary signals: q̇_a = q̇_d + K_r e, q̈_a = q̈_d + K_r ė.
-        let kr = tb.gains.k_r;
-        let qd_a: Vec<Interval> = d.qd.iter().map(|&x| widen(x, mul_up(kr, tb.eps_p))).collect();
-        let qdd_a: Vec<Interval> = d.qdd.iter().map(|&x| widen(x, mul_up(kr, tb.eps_v))).collect();
+        // With the same normalised errors, so q̇_a stays correlated with q.
+        let kr = Interval::point(tb.gains.k_r);
+        let qd_a: Vec<Interval> = d.qd.iter().zip(&cell.xp).map(|(&x, &p)| x - kr * ep * p).collect();
+        let qdd_a: Vec<Interval> = d.qdd.iter().zip(&cell.xv).map(|(&x, &p)| x - kr * ev * p).collect();
         let rho_norm = norm_up(&self.mismatch.rho(&q, &qd, &qd_a, &qdd_a));
         if need[TORQ] {
             let radius = add_up(tb.robust_input_bound(rho_norm), mul_up(2.0, ROUNDING_ALLOWANCE));
             let tau = rnea(&Intervals, m, &self.params_nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau;
             out[TORQ] = m.joints.iter().zip(&tau).map(|(j, t)| sub_up(add_up(t.mag(), radius), j.torque_limit)).fold(f64::NEG_INFINITY, f64::max);
         }
-        if (need[SEP] || need[SLIP] || need[TIP]) && m.has_object() {
-            let c_norm = coriolis_norm_bound(m, &q, &qd);
-            let a = tb.acceleration_deviation(rho_norm, c_norm);
-            let qdd: Vec<Interval> = d.qdd.iter().map(|&x| widen(x, a)).collect();
+        let c_norm = if (need[SEP] || need[SLIP] || need[TIP]) && m.has_object() { coriolis_norm_bound(m, &q, &qd) } else { f64::INFINITY };
+        let a = tb.acceleration_deviation(rho_norm, c_norm);
+        let a_ref = cell.a_ref.unwrap_or(a);
+        // The cell's acceleration deviations: a_ref x_a, inside ±a. Empty
+        // means no executed state lies in this cell: nothing to bound.
+        let dev: Option<Vec<Interval>> = if a.is_finite() && a_ref.is_finite() {
+            let own = Interval::new(-a, a).expect("a ≥ 0");
+            cell.xa.iter().map(|&p| (Interval::point(a_ref) * p).intersection(own)).collect()
+        } else {
+            None
+        };
+        if a.is_finite() && a_ref.is_finite() && dev.is_none() {
+            for f in [SEP, SLIP, TIP] {
+                out[f] = f64::NEG_INFINITY;
+            }
+        } else if let Some(dev) = dev {
+            let qdd: Vec<Interval> = d.qdd.iter().zip(&dev).map(|(&x, &e)| x + e).collect();
             let (f, mo) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
             let (fx, fy, fz) = (f.0[0], f.0[1], f.0[2]);
             let mu2 = Interval::point(ctx.mu).sqr();
@@ -581,7 +708,7 @@ impl<'m> Verifier<'m> {
                 *x = f64::INFINITY;
             }
         }
-        out
+        (out, a.is_finite().then_some(a))
     }
 
     /// `−min over (box, obstacle) of max over axes of the separation's lower
