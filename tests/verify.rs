@@ -614,11 +614,7 @@ fn verify_planner_certificates() {
     let p = Planner::new(&model, tb, s, Vec::new());
     let start = level_from(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
     let goal = level_from(&model, vec![0.25, -0.35, 0.1, -1.35, 0.0, 0.5, 0.0]);
-    let mut hlp = |q: &[f64], g: &[f64]| -> Vec<f64> {
-        let d = q.iter().zip(g).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
-        let f = if d > 0.1 { 0.1 / d } else { 1.0 };
-        q.iter().zip(g).map(|(a, b)| a + f * (b - a)).collect()
-    };
+    let mut hlp = waitr::planner::hlp::StraightLine::new(&model, 0.1);
     let rec = run_trial(&p, &start, &goal, &mut hlp, &mut NominalExecutor::default(), &TrialSettings { max_iterations: 4, ..TrialSettings::default() }).unwrap();
     let v = verifier(&model);
     let reports = v.verify_all(&rec.certificates);
