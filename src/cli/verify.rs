@@ -17,6 +17,12 @@ pub struct VerifyArgs {
     /// Deepest time bisection per interval.
     #[arg(long, default_value_t = 6)]
     pub max_depth: u32,
+    /// Bisections of the tracking-error box per interval.
+    #[arg(long, default_value_t = 8)]
+    pub state_depth: u32,
+    /// Interval cells evaluated per certificate before refinement stops.
+    #[arg(long, default_value_t = 8000)]
+    pub max_cells: usize,
     #[arg(long)]
     pub json: bool,
 }
@@ -50,7 +56,7 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
         Ok(b) => b,
         Err(e) => return bad_input(&e),
     };
-    let verifier = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_depth: a.max_depth, ..VerifyOptions::default() });
+    let verifier = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_depth: a.max_depth, state_depth: a.state_depth, max_cells: a.max_cells, ..VerifyOptions::default() });
     let reports = verifier.verify_all(&certs);
     let count = |v: Verdict| reports.iter().filter(|r| r.verdict == v).count();
     let (proved, refuted, unknown) = (count(Verdict::Proved), count(Verdict::Refuted), count(Verdict::Unknown));
