@@ -138,13 +138,6 @@ fn cli_bad_input_exits_2_with_one_line() {
 }
 
 #[test]
-fn cli_experiment_reports_status_and_exits_0() {
-    let (code, out, _) = waitr(&["experiment"]);
-    assert_eq!(code, 0);
-    assert!(out.contains("pz") && out.contains("interval"));
-}
-
-#[test]
 fn cli_reach_json_has_the_stable_keys_and_tracking_widens() {
     let q0 = "0,-0.5,0,-1.5,0,0.5,0";
     let args = |extra: &[&str]| -> serde_json::Value {

@@ -31,6 +31,10 @@ pub struct PlanArgs {
     /// Planning iterations before giving up (then brake to a stop).
     #[arg(long = "max-iterations", default_value_t = 100)]
     pub max_iterations: usize,
+    /// Wall-clock limit of one planning iteration in seconds (default: t_p,
+    /// the real-time budget); when it passes, the iteration brakes.
+    #[arg(long = "time-limit")]
+    pub time_limit: Option<f64>,
     /// Where the graph planner's roadmap is cached.
     #[arg(long = "graph-cache", default_value = ".waitr-cache/roadmap.json")]
     pub graph_cache: PathBuf,
@@ -57,6 +61,11 @@ pub fn run(a: &PlanArgs) -> ExitCode {
         if a.max_iterations == 0 {
             return Err(crate::Error::input("--max-iterations: must be at least 1"));
         }
+        if let Some(t) = a.time_limit {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(crate::Error::input(format!("--time-limit: {t} must be a non-negative number of seconds")));
+            }
+        }
         let world = World::load(&a.world, &model)?;
         let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
         let bounds = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
@@ -67,6 +76,7 @@ pub fn run(a: &PlanArgs) -> ExitCode {
         let sys = trial_true_system(&model, world.seed, 0);
         let mut opts = TrialOptions { record_trajectory: true, ..TrialOptions::default() };
         opts.trial.max_iterations = a.max_iterations;
+        opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
         let out = run_one(&model, &bounds, &world, MethodSpec { method, hlp }, 0, graph.as_ref(), &sys, &opts)?;
         let mut certs = String::new();
         for c in &out.certificates {
