@@ -97,7 +97,7 @@ fn plan_writes_certificates_trajectory_and_summary() {
     let world = d.join("world.json");
     run_ok(waitr().args(["world", "--seed", "7", "--out"]).arg(&world));
     let out = d.join("out");
-    let o = waitr().args(["plan", "--max-iterations", "2", "--json", "--world"]).arg(&world).arg("--out").arg(&out).output().unwrap();
+    let o = waitr().args(["plan", "--max-iterations", "2", "--time-limit", "30", "--json", "--world"]).arg(&world).arg("--out").arg(&out).output().unwrap();
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(["goal", "safe_stop", "violation"].contains(&s["outcome"].as_str().unwrap()));

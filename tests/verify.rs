@@ -424,14 +424,19 @@ fn verify_collision() {
     let (_, c) = benign(&model, &v, vec![near]);
     let r = verify_one(&v, &c, "obstacle 8 cm away");
     assert!(r.verdict != Verdict::Refuted, "{:?}", r.failure());
-    // The built-in model itself: boxes on merged links cannot be placed, so
-    // with an obstacle the collision family is Unknown, never Proved.
+    // The built-in model itself: its gripper and tray boxes (on links merged
+    // into the bracelet) are placed in the bracelet's frame, so a far obstacle
+    // is proved apart from all of them.
     let full = builtin();
+    assert!(full.collision_boxes.iter().all(|b| frames_of(&full, &q).iter().any(|f| f.link == b.link)), "every collision box has a frame");
     let vf = verifier(&full);
     let (_, c) = benign(&full, &vf, vec![far]);
     let r = verify_one(&vf, &c, "builtin, obstacle far away");
-    assert_eq!(family(&r, "collision").verdict, Verdict::Unknown);
-    assert!(family(&r, "collision").reason.as_deref().unwrap().contains("tray_link"));
+    assert_eq!(family(&r, "collision").verdict, Verdict::Proved, "{:?}", family(&r, "collision").reason);
+}
+
+fn frames_of(model: &Model, q: &[f64]) -> Vec<waitr::dynamics::FramePose> {
+    waitr::dynamics::frame_poses(model, q)
 }
 
 #[test]
