@@ -27,38 +27,80 @@ pub struct KPoly {
     pub terms: Vec<(Vec<(usize, u8)>, f64)>,
 }
 
+/// Powers `k_j^e` for `e ≤ PowTable::DEGREE`, computed once per `k` and
+/// shared by every polynomial evaluated there (higher powers fall back to
+/// `powi`). Floating point, for the optimiser only.
+#[derive(Clone, Debug)]
+pub struct PowTable {
+    k: Vec<f64>,
+    table: Vec<f64>,
+}
+
+impl PowTable {
+    pub const DEGREE: usize = 12;
+
+    pub fn new(k: &[f64]) -> Self {
+        let d = Self::DEGREE + 1;
+        let mut table = vec![1.0; k.len() * d];
+        for (j, &x) in k.iter().enumerate() {
+            for e in 1..d {
+                table[j * d + e] = table[j * d + e - 1] * x;
+            }
+        }
+        PowTable { k: k.to_vec(), table }
+    }
+
+    #[inline]
+    pub fn pow(&self, j: usize, e: u8) -> f64 {
+        let e = e as usize;
+        if e <= Self::DEGREE {
+            self.table[j * (Self::DEGREE + 1) + e]
+        } else {
+            self.k[j].powi(e as i32)
+        }
+    }
+
+    #[inline]
+    fn pow_minus_one(&self, j: usize, e: u8) -> f64 {
+        if e == 0 {
+            0.0
+        } else {
+            self.pow(j, e - 1)
+        }
+    }
+}
+
 impl KPoly {
     pub fn eval(&self, k: &[f64]) -> f64 {
-        self.terms.iter().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| k[j].powi(e as i32)).product::<f64>())
+        self.eval_pw(&PowTable::new(k))
+    }
+
+    /// Value at the `k` of the power table.
+    pub fn eval_pw(&self, pw: &PowTable) -> f64 {
+        self.terms.iter().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| pw.pow(j, e)).product::<f64>())
     }
 
     /// Value and gradient.
     pub fn eval_grad(&self, k: &[f64], grad: &mut [f64]) -> f64 {
         grad.iter_mut().for_each(|g| *g = 0.0);
-        let mut v = self.constant;
-        for (m, g) in &self.terms {
-            v += g * m.iter().map(|&(j, e)| k[j].powi(e as i32)).product::<f64>();
-            for (d, &(jd, ed)) in m.iter().enumerate() {
-                let mut f = g * ed as f64 * k[jd].powi(ed as i32 - 1);
-                for (o, &(jo, eo)) in m.iter().enumerate() {
-                    if o != d {
-                        f *= k[jo].powi(eo as i32);
-                    }
-                }
-                grad[jd] += f;
-            }
-        }
-        v
+        let pw = PowTable::new(k);
+        self.add_grad_pw(&pw, 1.0, grad);
+        self.eval_pw(&pw)
     }
 
     /// `grad += scale · ∇P(k)` (no allocation).
     pub fn add_grad(&self, k: &[f64], scale: f64, grad: &mut [f64]) {
+        self.add_grad_pw(&PowTable::new(k), scale, grad)
+    }
+
+    /// `grad += scale · ∇P` at the table's `k`.
+    pub fn add_grad_pw(&self, pw: &PowTable, scale: f64, grad: &mut [f64]) {
         for (m, g) in &self.terms {
             for (d, &(jd, ed)) in m.iter().enumerate() {
-                let mut f = scale * g * ed as f64 * k[jd].powi(ed as i32 - 1);
+                let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd, ed);
                 for (o, &(jo, eo)) in m.iter().enumerate() {
                     if o != d {
-                        f *= k[jo].powi(eo as i32);
+                        f *= pw.pow(jo, eo);
                     }
                 }
                 grad[jd] += f;
@@ -79,6 +121,12 @@ impl KPoly {
         })
     }
 }
+
+/// `k`-only terms smaller than this (in the component's unit: N, N·m, rad,
+/// rad/s or m) are folded into the radius rather than kept in `P(k)`;
+/// measured on a planning iteration, it removes half of the terms for a
+/// widening below 2·10⁻⁵.
+pub const FOLD_BELOW: f64 = 1e-6;
 
 /// One wrench component as `P(k) ± R`.
 #[derive(Clone, Debug, PartialEq)]
@@ -109,7 +157,13 @@ impl Component {
             }
             let mono = p.monomial(i);
             if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
-                terms.push((mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect(), g));
+                // Tiny k-terms go to the radius (`|k^α| ≤ 1`): the optimiser
+                // evaluates far fewer terms for a negligible widening.
+                if g.abs() < FOLD_BELOW {
+                    radius = add_up(radius, g.abs());
+                } else {
+                    terms.push((mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect(), g));
+                }
                 continue;
             }
             let group = match mono.as_slice() {
@@ -193,8 +247,10 @@ impl ContactConstraint {
         let mut g = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let comps = [&self.fx, &self.fy, &self.fz, &self.nx, &self.ny];
         let mut v = [0.0; 5];
+        let pw = PowTable::new(k);
         for c in 0..5 {
-            v[c] = comps[c].poly.eval_grad(k, &mut g[c]);
+            v[c] = comps[c].poly.eval_pw(&pw);
+            comps[c].poly.add_grad_pw(&pw, 1.0, &mut g[c]);
         }
         let sq_up = |c: usize| -> (f64, f64) {
             // (|P| + R)² and its derivative factor 2(|P| + R) sign(P).

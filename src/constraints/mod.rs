@@ -7,5 +7,5 @@ pub mod contact;
 pub mod limits;
 
 pub use collision::{obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionSet};
-pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly};
+pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

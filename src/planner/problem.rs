@@ -137,8 +137,17 @@ impl PlanningProblem {
             }
             row += 1;
         }
+        let mut jc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let pw = crate::constraints::PowTable::new(k);
         for (centre, cons) in &self.collision.groups {
-            let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval(k));
+            // The swept box's centre and its Jacobian, once per box.
+            let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval_pw(&pw));
+            if grads.is_some() {
+                for c in 0..3 {
+                    jc[c].iter_mut().for_each(|x| *x = 0.0);
+                    centre[c].add_grad_pw(&pw, 1.0, &mut jc[c]);
+                }
+            }
             for con in cons {
                 let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                 let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
@@ -152,10 +161,8 @@ impl PlanningProblem {
                 // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
                 values[row] = -10.0 * best + m;
                 if let Some(g) = grads.as_deref_mut() {
-                    let out = &mut g[row * n..(row + 1) * n];
-                    out.iter_mut().for_each(|x| *x = 0.0);
-                    for c in 0..3 {
-                        centre[c].add_grad(k, -10.0 * dir[c], out);
+                    for (j, out) in g[row * n..(row + 1) * n].iter_mut().enumerate() {
+                        *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
                     }
                 }
                 row += 1;
