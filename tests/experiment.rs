@@ -143,3 +143,129 @@ fn experiment_and_plan_reject_bad_input_with_exit_2() {
     }
     assert!(!d.join("results.json").exists(), "nothing written on bad input");
 }
+
+/// A small JSON Schema checker for the subset the repository's schemas use
+/// (type, const, enum, required, properties, additionalProperties: false,
+/// items, minItems, maxItems, minimum, maximum, $ref to a sibling file).
+fn conforms(v: &serde_json::Value, schema: &serde_json::Value, path: &str) -> Result<(), String> {
+    conforms_in(v, schema, schema, path)
+}
+
+fn conforms_in(v: &serde_json::Value, schema: &serde_json::Value, root: &serde_json::Value, path: &str) -> Result<(), String> {
+    use serde_json::Value;
+    if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
+        if let Some(pointer) = r.strip_prefix('#') {
+            let target = root.pointer(pointer).ok_or_else(|| format!("{path}: unresolved {r}"))?;
+            return conforms_in(v, target, root, path);
+        }
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas").join(r)).unwrap()).unwrap();
+        return conforms_in(v, &s, &s, path);
+    }
+    if let Some(t) = schema.get("type") {
+        let types: Vec<&str> = match t {
+            Value::String(s) => vec![s.as_str()],
+            Value::Array(a) => a.iter().filter_map(Value::as_str).collect(),
+            _ => vec![],
+        };
+        let ok = types.iter().any(|t| match *t {
+            "object" => v.is_object(),
+            "array" => v.is_array(),
+            "string" => v.is_string(),
+            "number" => v.is_number(),
+            "integer" => v.is_u64() || v.is_i64(),
+            "null" => v.is_null(),
+            "boolean" => v.is_boolean(),
+            _ => false,
+        });
+        if !ok {
+            return Err(format!("{path}: {v} is not of type {t}"));
+        }
+    }
+    if let Some(c) = schema.get("const") {
+        if v != c {
+            return Err(format!("{path}: {v} is not {c}"));
+        }
+    }
+    if let Some(e) = schema.get("enum").and_then(Value::as_array) {
+        if !e.contains(v) {
+            return Err(format!("{path}: {v} not in {e:?}"));
+        }
+    }
+    if let (Some(x), Some(m)) = (v.as_f64(), schema.get("minimum").and_then(Value::as_f64)) {
+        if x < m {
+            return Err(format!("{path}: {x} < {m}"));
+        }
+    }
+    if let (Some(x), Some(m)) = (v.as_f64(), schema.get("maximum").and_then(Value::as_f64)) {
+        if x > m {
+            return Err(format!("{path}: {x} > {m}"));
+        }
+    }
+    if let Some(o) = v.as_object() {
+        let props = schema.get("properties").and_then(Value::as_object);
+        for r in schema.get("required").and_then(Value::as_array).into_iter().flatten() {
+            if !o.contains_key(r.as_str().unwrap()) {
+                return Err(format!("{path}: missing {r}"));
+            }
+        }
+        for (k, val) in o {
+            match props.and_then(|p| p.get(k)) {
+                Some(s) => conforms_in(val, s, root, &format!("{path}.{k}"))?,
+                None if schema.get("additionalProperties") == Some(&Value::Bool(false)) => return Err(format!("{path}: unexpected key {k}")),
+                None => {}
+            }
+        }
+    }
+    if let Some(a) = v.as_array() {
+        if let Some(n) = schema.get("minItems").and_then(Value::as_u64) {
+            if (a.len() as u64) < n {
+                return Err(format!("{path}: fewer than {n} items"));
+            }
+        }
+        if let Some(n) = schema.get("maxItems").and_then(Value::as_u64) {
+            if (a.len() as u64) > n {
+                return Err(format!("{path}: more than {n} items"));
+            }
+        }
+        if let Some(items) = schema.get("items") {
+            for (i, x) in a.iter().enumerate() {
+                conforms_in(x, items, root, &format!("{path}[{i}]"))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn schema(name: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas").join(name)).unwrap()).unwrap()
+}
+
+#[test]
+fn outputs_conform_to_their_json_schemas() {
+    let d = tmp("schema");
+    std::fs::create_dir_all(&d).unwrap();
+    let world = d.join("world.json");
+    run_ok(waitr().args(["world", "--seed", "3", "--out"]).arg(&world));
+    let out = d.join("out");
+    let o = waitr().args(["plan", "--max-iterations", "2", "--time-limit", "30", "--world"]).arg(&world).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.code().unwrap() <= 1, "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: &Path| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
+    conforms(&read(&world), &schema("world.schema.json"), "world").unwrap();
+    conforms(&read(&out.join("summary.json")), &schema("summary.schema.json"), "summary").unwrap();
+    conforms(&read(&out.join("trajectory.json")), &schema("trajectory.schema.json"), "trajectory").unwrap();
+    let cert_schema = schema("certificate.schema.json");
+    let mut n = 0;
+    for line in std::fs::read_to_string(out.join("certificates.jsonl")).unwrap().lines() {
+        conforms(&serde_json::from_str(line).unwrap(), &cert_schema, "certificate").unwrap();
+        n += 1;
+    }
+    assert!(n >= 1);
+    // The checker itself rejects what the schemas forbid.
+    let mut bad = read(&out.join("summary.json"));
+    bad["outcome"] = "crashed".into();
+    assert!(conforms(&bad, &schema("summary.schema.json"), "summary").is_err());
+    bad = read(&out.join("summary.json"));
+    bad["extra"] = 1.into();
+    assert!(conforms(&bad, &schema("summary.schema.json"), "summary").is_err());
+    let _ = std::fs::remove_dir_all(d);
+}
