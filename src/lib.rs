@@ -19,6 +19,7 @@ pub mod planner;
 pub mod sim;
 pub mod experiment;
 pub mod report;
+pub mod soundness;
 pub mod cli;
 
 pub use error::{Error, ErrorKind, Result};

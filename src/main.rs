@@ -16,6 +16,8 @@ enum Command {
     Experiment(waitr::cli::experiment::ExperimentArgs),
     /// Merge experiment shards into the files one run writes.
     Merge(waitr::cli::experiment::MergeArgs),
+    /// The randomized soundness campaign over every enclosure (writes a report).
+    Soundness(waitr::cli::soundness::SoundnessArgs),
     /// Planning-iteration timing on standard worlds (writes reports/bench/planner.md).
     Bench(waitr::cli::bench::BenchArgs),
     /// One trial on a world: plan, simulate, write certificates, trajectory and summary.
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::Merge(a) => waitr::cli::experiment::run_merge(&a),
         Command::Plan(a) => waitr::cli::plan::run(&a),
         Command::Bench(a) => waitr::cli::bench::run(&a),
+        Command::Soundness(a) => waitr::cli::soundness::run(&a),
         Command::Dynamics(a) => waitr::cli::dynamics::run(&a),
         Command::CertifyModel(a) => waitr::cli::certify_model::run(&a),
         Command::Reach(a) => waitr::cli::reach::run(&a),

@@ -9,5 +9,6 @@ pub mod experiment;
 pub mod model_show;
 pub mod plan;
 pub mod reach;
+pub mod soundness;
 pub mod world;
 pub mod verify;
