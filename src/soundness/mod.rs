@@ -12,6 +12,7 @@
 //! evaluation's own error for these well-conditioned computations.
 
 mod claims;
+pub mod fuzz;
 
 pub use claims::{CLAIMS, TRUTH_TOLERANCE};
 
