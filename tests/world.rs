@@ -95,7 +95,7 @@ fn world_validation_names_file_field_and_reason() {
     // Unknown fields and malformed JSON: one line naming the file.
     let text = serde_json::to_string(&w).unwrap().replacen('{', "{\"extra\": 1, ", 1);
     let e = World::from_json(&text, "world.json").unwrap_err();
-    assert!(e.message().starts_with("world.json: unknown field `extra`") && !e.message().contains('\n'), "{}", e.message());
+    assert!(e.message().starts_with("world.json: extra: unknown field `extra`") && !e.message().contains('\n'), "{}", e.message());
     assert!(World::from_json("{", "w.json").unwrap_err().message().starts_with("w.json: "));
     let text = serde_json::to_string(&w).unwrap().replace("\"rotation\"", "\"rotaton\"");
     let e = World::from_json(&text, "world.json").unwrap_err();

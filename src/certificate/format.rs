@@ -207,7 +207,7 @@ impl Certificate {
     /// digest that does not match, or inconsistent lengths.
     pub fn from_line(text: &str, source: &str, line: usize) -> Result<Certificate> {
         let at = || format!("{source}:{line}");
-        let c: Certificate = serde_json::from_str(text).map_err(|e| Error::input(format!("{}: invalid certificate: {e}", at())))?;
+        let c: Certificate = crate::model::parse_json(text, &format!("{}: invalid certificate", at()))?;
         if c.format != FORMAT {
             return Err(Error::input(format!("{}: format: expected {FORMAT:?}, found {:?}", at(), c.format)));
         }

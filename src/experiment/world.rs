@@ -233,8 +233,7 @@ impl World {
     /// # Errors
     /// `Input`: one line naming the source, the position and the reason.
     pub fn from_json(text: &str, source: &str) -> Result<World> {
-        let one_line = |e: serde_json::Error| Error::input(format!("{source}: {}", e.to_string().lines().next().unwrap_or("invalid JSON")));
-        let value: serde_json::Value = serde_json::from_str(text).map_err(one_line)?;
+        let value: serde_json::Value = crate::model::parse_json(text, source)?;
         // `BoxObstacle` accepts unknown fields; a world file does not (a
         // misspelt `rotation` would silently become the identity).
         if let Some(obs) = value.get("obstacles").and_then(|o| o.as_array()) {
@@ -244,7 +243,7 @@ impl World {
                 }
             }
         }
-        serde_json::from_value(value).map_err(one_line)
+        crate::model::parse_json(text, source)
     }
 
     /// Read, parse and validate a world file.

@@ -82,7 +82,7 @@ impl Extras {
     /// # Errors
     /// `Input`, naming `source` and the offending field.
     pub fn from_json(text: &str, source: &str) -> Result<Extras> {
-        let e: Extras = serde_json::from_str(text).map_err(|e| Error::input(format!("{source}: {e}")))?;
+        let e: Extras = crate::model::parse_json(text, source)?;
         let check_all = |name: &str, v: &Option<Vec<f64>>, positive: bool| -> Result<()> {
             if let Some(v) = v {
                 if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite() || (positive && **x <= 0.0) || **x < 0.0) {
