@@ -13,6 +13,11 @@ fn claim(name: &str, samples: u64, min: u64) {
 }
 
 #[test]
+fn soundness_pz_operations() {
+    claim("pz_operations", 60_000, 60_000);
+}
+
+#[test]
 fn soundness_trajectory_enclosure() {
     claim("trajectory_enclosure", 50_000, 50_000);
 }

@@ -22,6 +22,7 @@ pub const TRUTH_TOLERANCE: f64 = 1e-12;
 
 /// Every claim of the campaign.
 pub const CLAIMS: &[Claim] = &[
+    Claim { name: "pz_operations", statement: "sum, product, sin, cos and reduction of random scalar PZs contain the operation applied to the true inputs at sampled points of the indeterminate box and remainders (interval-evaluated truth; an escape is a certain one)", weight: 40.0, run: pz_operations },
     Claim { name: "trajectory_enclosure", statement: "the PZ enclosure of q_d, q̇_d, q̈_d over T_i, sliced at k, contains the plan at every t ∈ T_i", weight: 40.0, run: trajectory_enclosure },
     Claim { name: "interval_rnea", statement: "the interval RNEA and contact wrench over a state box and the parameter box contain the float values at sampled states and true parameters", weight: 40.0, run: interval_rnea },
     Claim { name: "reach_wrench", statement: "the contact-wrench PZ of an iteration, sliced at k, contains the true wrench for sampled t, true parameters and tracking errors; h_sep, h_slip, h_tip stay below their sound bounds", weight: 8.0, run: reach_wrench },
@@ -109,6 +110,69 @@ impl Tally {
 fn batched(seed: u64, samples: u64, per_batch: u64, f: impl Fn(&mut ChaCha8Rng, u64) -> Tally + Sync) -> Tally {
     let batches = samples.div_ceil(per_batch.max(1)).max(1);
     (0..batches).into_par_iter().map(|b| f(&mut ChaCha8Rng::seed_from_u64(seed.wrapping_add(b.wrapping_mul(0x9e37_79b9))), b)).reduce(Tally::new, Tally::merge)
+}
+
+/// A random scalar PZ over `k_0..k_2` and two tracking indeterminates.
+fn random_pz(r: &mut impl Rng) -> crate::pz::Pz<1> {
+    use crate::pz::IndetId;
+    let pool = [IndetId::k(0), IndetId::k(1), IndetId::k(2), IndetId::tracking_pos(0), IndetId::tracking_pos(1)];
+    let scale = [1e-3, 1.0, 30.0][r.gen_range(0..3)];
+    let terms: Vec<(Vec<(IndetId, u8)>, [f64; 1])> = (0..r.gen_range(0..6))
+        .map(|_| {
+            let mut m: Vec<(IndetId, u8)> = Vec::new();
+            for v in pool {
+                if r.gen_bool(0.35) {
+                    m.push((v, r.gen_range(1..=3)));
+                }
+            }
+            if m.is_empty() {
+                m.push((pool[r.gen_range(0..pool.len())], 1));
+            }
+            (m, [scale * r.gen_range(-1.0..1.0)])
+        })
+        .collect();
+    let rem = if r.gen_bool(0.5) { 0.0 } else { scale * r.gen_range(0.0..0.1) };
+    crate::pz::Pz::from_terms([scale * r.gen_range(-1.0..1.0)], &terms, [rem]).expect("finite terms")
+}
+
+fn pz_operations(seed: u64, samples: u64) -> ClaimReport {
+    use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
+    let pool = [IndetId::k(0), IndetId::k(1), IndetId::k(2), IndetId::tracking_pos(0), IndetId::tracking_pos(1)];
+    // One batch: one pair of PZs, five operations, 20 points each.
+    let t = batched(seed, samples, 100, |r, b| {
+        let mut t = Tally::new();
+        let (p, q) = (random_pz(r), random_pz(r));
+        let taylor = TaylorOptions { degree: r.gen_range(0..4), ..TaylorOptions::default() };
+        let reduce = ReduceOptions { max_monomials: r.gen_range(0..4), ..ReduceOptions::default() };
+        let outs: [(&str, Pz<1>); 5] = [("sum", p.add(&q)), ("product", p.mul(&q)), ("sin", p.sin(&taylor)), ("cos", p.cos(&taylor)), ("reduce", p.reduce(&reduce))];
+        // The polynomial part of an input at a point, enclosed rigorously
+        // (slicing a copy without remainder), plus a point of its remainder.
+        let value = |pz: &Pz<1>, at: &[(IndetId, f64)], rem: f64| -> Interval {
+            let terms: Vec<(Vec<(IndetId, u8)>, [f64; 1])> = (0..pz.len()).map(|i| (pz.monomial(i), pz.coeff(i))).collect();
+            let bare = Pz::from_terms(pz.center(), &terms, [0.0]).expect("finite");
+            bare.slice(at).expect("point in the box").to_interval() + Interval::point(rem)
+        };
+        for _ in 0..20 {
+            let vertex = r.gen_bool(0.25);
+            let at: Vec<(IndetId, f64)> = pool.iter().map(|&v| (v, if vertex { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..=1.0) })).collect();
+            let pick = |r: &mut ChaCha8Rng, rem: f64| if rem == 0.0 { 0.0 } else if vertex { [-rem, rem][r.gen_range(0..2)] } else { r.gen_range(-rem..=rem) };
+            let (rp, rq) = (pick(r, p.remainder()[0]), pick(r, q.remainder()[0]));
+            let (vp, vq) = (value(&p, &at, rp), value(&q, &at, rq));
+            for (name, out) in &outs {
+                let truth = match *name {
+                    "sum" => vp + vq,
+                    "product" => vp * vq,
+                    "sin" => vp.sin(),
+                    "cos" => vp.cos(),
+                    _ => vp,
+                };
+                let enclosure = out.slice(&at).map(|s| s.to_interval()).unwrap_or(Interval::ENTIRE);
+                t.check(truth.intersection(enclosure).is_some(), || format!("batch {b}: {name} of p = {p:?}, q = {q:?} at {at:?} (remainder points {rp}, {rq}): truth {truth:?} outside {enclosure:?}"));
+            }
+        }
+        t
+    });
+    t.report("pz_operations", seed)
 }
 
 fn trajectory_enclosure(seed: u64, samples: u64) -> ClaimReport {
