@@ -90,3 +90,15 @@ pub fn bad_input(e: &Error) -> std::process::ExitCode {
     eprintln!("error: {}", e.message().lines().next().unwrap_or("invalid input"));
     std::process::ExitCode::from(2)
 }
+
+/// The CPU model and thread count, for benchmark and campaign reports.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| t.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{cpu}, {cores} threads available")
+}
+
+/// Today's date (UTC, `YYYY-MM-DD`), for reports.
+pub fn today() -> String {
+    std::process::Command::new("date").arg("-u").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).map_or("unknown date".into(), |s| s.trim().to_string())
+}

@@ -4,7 +4,7 @@
 //! timed), and records median, 95th percentile and maximum of the
 //! per-iteration planning time with the machine and date.
 
-use super::args::{bad_input, ModelArgs};
+use super::args::{bad_input, machine, today, ModelArgs};
 use crate::control::{Gains, TrackingBounds};
 use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
 use crate::experiment::{random_world, trial_seed, write_atomic, TimeStats, WorldSettings};
@@ -28,16 +28,6 @@ pub struct BenchArgs {
     pub out: PathBuf,
     #[arg(long)]
     pub json: bool,
-}
-
-fn machine() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| t.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
-    format!("{cpu}, {cores} threads available")
-}
-
-fn today() -> String {
-    std::process::Command::new("date").arg("-u").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).map_or("unknown date".into(), |s| s.trim().to_string())
 }
 
 pub fn run(a: &BenchArgs) -> ExitCode {

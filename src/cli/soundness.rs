@@ -54,8 +54,7 @@ pub fn run(a: &SoundnessArgs) -> ExitCode {
     }
     let samples: u64 = reports.iter().map(|r| r.samples).sum();
     let escapes: u64 = reports.iter().map(|r| r.escapes).sum();
-    let machine = format!("{} threads", std::thread::available_parallelism().map_or(0, |n| n.get()));
-    let date = std::process::Command::new("date").arg("-u").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).unwrap_or_default();
+    let (machine, date) = (super::args::machine(), super::args::today());
     let doc = serde_json::json!({"seed": seed, "samples": samples, "escapes": escapes, "seconds": t0.elapsed().as_secs_f64(), "claims": reports});
     let written = write_atomic(&a.out.join("soundness.json"), &serde_json::to_string_pretty(&doc).expect("json")).and_then(|_| write_atomic(&a.out.join("soundness.md"), &report_markdown(&reports, seed, &machine, date.trim())));
     if let Err(e) = written {
