@@ -43,6 +43,11 @@ fn soundness_closed_loop_tracking() {
 }
 
 #[test]
+fn soundness_input_bounds() {
+    claim("input_bounds", 40_000, 40_000);
+}
+
+#[test]
 fn soundness_certificate_verification() {
     // Samples count only steps under Proved certificates: at least one plan
     // must have been proved and rolled out.

@@ -28,6 +28,7 @@ pub const CLAIMS: &[Claim] = &[
     Claim { name: "reach_wrench", statement: "the contact-wrench PZ of an iteration, sliced at k, contains the true wrench for sampled t, true parameters and tracking errors; h_sep, h_slip, h_tip stay below their sound bounds", weight: 8.0, run: reach_wrench },
     Claim { name: "occupancy", statement: "every sampled point of every collision box at a sampled executed configuration lies in its swept zonotope (a point obstacle there is never proved free)", weight: 8.0, run: occupancy },
     Claim { name: "closed_loop_tracking", statement: "closed-loop rollouts of the true system keep |e_j| ≤ ε_p and |ė_j| ≤ ε_v at every step", weight: 3.0, run: closed_loop_tracking },
+    Claim { name: "input_bounds", statement: "closed-loop rollouts of the true system keep q, q̇ and the applied input u inside the P(k) ± R ranges (plus the input radius) that the joint, velocity and torque limit constraints are built on, for both input enclosures", weight: 3.0, run: input_bounds },
     Claim { name: "certificate_verification", statement: "a planning iteration's certificate that the independent verifier proves is never contradicted by a closed-loop rollout of the true system (contact, limits)", weight: 1.0, run: certificate_verification },
 ];
 
@@ -357,6 +358,44 @@ fn closed_loop_tracking(seed: u64, samples: u64) -> ClaimReport {
         t
     });
     t.report("closed_loop_tracking", seed)
+}
+
+fn input_bounds(seed: u64, samples: u64) -> ClaimReport {
+    use crate::constraints::{limit_constraints, LimitKind};
+    let model = builtin();
+    let tb = bounds(&model);
+    // One batch: one iteration's sets (16 intervals), one rollout at 2 ms.
+    let t = batched(seed, samples, 20_000, |r, b| {
+        let mut t = Tally::new();
+        let start = random_start(r, true);
+        let mut s = reach_settings(&model, 16, false);
+        s.input = true;
+        s.input_by_intervals = b % 2 == 1;
+        let Ok(reach) = reach_iteration(&model, &start, &s, &tb) else { return t };
+        let k = random_k(r, b % 4 == 0);
+        let plan = Plan::new(start.clone(), k.clone(), &s.plan);
+        let limits: Vec<_> = reach.intervals.iter().map(|iv| limit_constraints(&model, iv)).collect();
+        let sys = sample_true_system(&model, r, b % 2 == 0);
+        let ctrl = RobustController::new(&model, tb);
+        let _ = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), s.plan.t_p, 2e-3, |st| {
+            if st.t >= s.plan.t_f {
+                return;
+            }
+            let i = ((st.t / s.plan.t_f * s.plan.n_t as f64) as usize).min(s.plan.n_t - 1);
+            for c in &limits[i] {
+                let (value, extra) = match c.kind {
+                    LimitKind::PositionUpper | LimitKind::PositionLower => (st.q[c.joint], 0.0),
+                    LimitKind::Velocity => (st.qd[c.joint], 0.0),
+                    LimitKind::Torque => (st.u[c.joint], reach.intervals[i].input_radius),
+                };
+                let p = c.comp.poly.eval_interval(&k);
+                let range = p + Interval::centered(0.0, c.comp.radius + extra);
+                t.check(in_interval(range, value), || format!("batch {b}: start {start:?}, k {k:?}, t {}: {:?} of joint {} = {value} outside {range:?}", st.t, c.kind, c.joint));
+            }
+        });
+        t
+    });
+    t.report("input_bounds", seed)
 }
 
 fn certificate_verification(seed: u64, samples: u64) -> ClaimReport {
