@@ -1,16 +1,14 @@
 //! One planning iteration (reachable sets, constraints, optimisation,
 //! re-check, certificate) on the first standard world of `waitr bench`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use waitr::control::{Gains, TrackingBounds};
-use waitr::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use waitr::control::TrackingBounds;
 use waitr::planner::hlp::{HighLevelPlanner, StraightLine};
 use waitr::planner::{Method, Planner, PlannerSettings};
 use waitr::trajectory::DesiredState;
 
 fn bench(c: &mut Criterion) {
     let model = waitr::model::builtin();
-    let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default()).unwrap();
-    let tb = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).unwrap();
+    let tb = TrackingBounds::certified(&model).unwrap();
     let world = waitr::experiment::random_world(&model, waitr::experiment::trial_seed(0, 0), &Default::default()).unwrap();
     let start = DesiredState::at_rest(world.start.clone());
     let waypoint = StraightLine::with_default_step(&model).waypoint(&start.q, &world.goal);

@@ -200,6 +200,12 @@ impl Certificate {
         serde_json::to_string(self).expect("certificates serialise")
     }
 
+    /// Certificates as a JSON Lines file (every line, the last included,
+    /// ends in a newline).
+    pub fn to_jsonl(certs: &[Certificate]) -> String {
+        certs.iter().map(|c| c.to_line() + "\n").collect()
+    }
+
     /// Parse one line of a certificate file and check its format and digest.
     ///
     /// # Errors

@@ -5,8 +5,7 @@
 //! per-iteration planning time with the machine and date.
 
 use super::args::{bad_input, machine, today, ModelArgs};
-use crate::control::{Gains, TrackingBounds};
-use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use crate::control::TrackingBounds;
 use crate::experiment::{random_world, trial_seed, write_atomic, TimeStats, WorldSettings};
 use crate::planner::hlp::StraightLine;
 use crate::planner::{run_trial, Method, NominalExecutor, Planner, PlannerSettings, TrialSettings};
@@ -39,8 +38,7 @@ pub fn run(a: &BenchArgs) -> ExitCode {
         if a.worlds == 0 || a.iterations == 0 {
             return Err(crate::Error::input("--worlds and --iterations must be at least 1"));
         }
-        let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
-        let bounds = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
+        let bounds = TrackingBounds::certified(&model)?;
         let (mut total, mut reach, mut opt) = (Vec::new(), Vec::new(), Vec::new());
         let mut per_world = Vec::new();
         for w in 0..a.worlds {

@@ -2,8 +2,7 @@
 //! `waitr merge`: shards combined into the files one run writes.
 
 use super::args::{bad_input, ModelArgs};
-use crate::control::{Gains, TrackingBounds};
-use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use crate::control::TrackingBounds;
 use crate::experiment::{read_summaries, run_experiment, summarise, write_reports, ExperimentOptions, MethodSpec, TrialOptions, WorldSettings};
 use crate::planner::hlp::GraphSettings;
 use std::path::PathBuf;
@@ -66,8 +65,7 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
         if a.trials == 0 || a.max_iterations == 0 {
             return Err(crate::Error::input("--trials and --max-iterations must be at least 1"));
         }
-        let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
-        let bounds = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
+        let bounds = TrackingBounds::certified(&model)?;
         let mut trial = TrialOptions { record_trajectory: a.trajectories, ..TrialOptions::default() };
         trial.trial.max_iterations = a.max_iterations;
         // Wall-clock limits would make outcomes depend on machine load;

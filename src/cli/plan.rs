@@ -4,8 +4,7 @@
 //! `summary.json` to `--out`.
 
 use super::args::{bad_input, ModelArgs};
-use crate::control::{Gains, TrackingBounds};
-use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use crate::control::TrackingBounds;
 use crate::experiment::{run_one, trial_true_system, write_atomic, Hlp, MethodSpec, TrialOptions, World};
 use crate::planner::hlp::{GraphPlanner, GraphSettings};
 use crate::planner::Method;
@@ -67,8 +66,7 @@ pub fn run(a: &PlanArgs) -> ExitCode {
             }
         }
         let world = World::load(&a.world, &model)?;
-        let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
-        let bounds = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
+        let bounds = TrackingBounds::certified(&model)?;
         let graph = match hlp {
             Hlp::Gb => Some(GraphPlanner::load_or_build(&model, &a.graph_cache, &GraphSettings::default())?.0),
             Hlp::Sl => None,
@@ -78,12 +76,7 @@ pub fn run(a: &PlanArgs) -> ExitCode {
         opts.trial.max_iterations = a.max_iterations;
         opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
         let out = run_one(&model, &bounds, &world, MethodSpec { method, hlp }, 0, graph.as_ref(), &sys, &opts)?;
-        let mut certs = String::new();
-        for c in &out.certificates {
-            certs.push_str(&c.to_line());
-            certs.push('\n');
-        }
-        write_atomic(&a.out.join("certificates.jsonl"), &certs)?;
+        write_atomic(&a.out.join("certificates.jsonl"), &crate::certificate::Certificate::to_jsonl(&out.certificates))?;
         write_atomic(&a.out.join("trajectory.json"), &crate::report::trajectory_json(&out.trajectory))?;
         let summary = serde_json::to_value(&out.summary).expect("summary serialises");
         write_atomic(&a.out.join("summary.json"), &serde_json::to_string_pretty(&summary).expect("json"))?;

@@ -3,8 +3,7 @@
 
 use super::args::{bad_input, parse_vec, ModelArgs};
 use crate::constraints::ContactConstraint;
-use crate::control::{Gains, TrackingBounds};
-use crate::dynamics::{eigen_bounds_cached, EigenBoundOptions};
+use crate::control::TrackingBounds;
 use crate::reach::{reach_iteration, ReachSettings};
 use crate::trajectory::DesiredState;
 use std::process::ExitCode;
@@ -69,8 +68,7 @@ pub fn run(a: &ReachArgs) -> ExitCode {
         if !(a.margin.is_finite() && a.margin > 0.0) {
             return Err(crate::Error::input(format!("--margin: {} must be a positive number (N)", a.margin)));
         }
-        let (eig, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default())?;
-        let tb = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max)?;
+        let tb = TrackingBounds::certified(&model)?;
         let mut settings = ReachSettings::for_model(&model);
         settings.plan.n_t = a.n_t;
         settings.tracking = tracking;

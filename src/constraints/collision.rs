@@ -90,6 +90,20 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 }
 
 impl CollisionConstraint {
+    /// `max_n (|n·rel| − d_n)` over the facets, with the active facet's
+    /// normal signed toward `rel` (floating point, for the optimiser).
+    pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
+        let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
+        for (n, d) in &self.facets {
+            let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+            if dot.abs() - d > best {
+                best = dot.abs() - d;
+                dir = n.map(|x| x * dot.signum());
+            }
+        }
+        (best, dir)
+    }
+
     /// The constraint, or `None` when the occupancy's bounding box over all
     /// `k` already misses the obstacle's (then every plan is free of it).
     pub fn relevant(occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
@@ -139,20 +153,11 @@ impl CollisionConstraint {
     pub fn eval(&self, k: &[f64], grad: &mut [f64]) -> f64 {
         let p: Vec3 = std::array::from_fn(|c| self.occupancy_center[c].eval(k));
         let rel: Vec3 = std::array::from_fn(|c| p[c] - self.obstacle_center[c]);
-        let (mut best, mut arg) = (f64::NEG_INFINITY, 0);
-        for (i, (nrm, d)) in self.facets.iter().enumerate() {
-            let v = (nrm[0] * rel[0] + nrm[1] * rel[1] + nrm[2] * rel[2]).abs() - d;
-            if v > best {
-                best = v;
-                arg = i;
-            }
-        }
+        let (best, dir) = self.active_facet(&rel);
         // Subgradient of −|n·(P(k) − c)| at the active facet.
-        let nrm = self.facets[arg].0;
-        let s = (nrm[0] * rel[0] + nrm[1] * rel[1] + nrm[2] * rel[2]).signum();
         grad.iter_mut().for_each(|g| *g = 0.0);
         for c in 0..3 {
-            self.occupancy_center[c].add_grad(k, -s * nrm[c], grad);
+            self.occupancy_center[c].add_grad(k, -dir[c], grad);
         }
         -best
     }
@@ -223,15 +228,7 @@ impl CollisionSet {
             for con in cons {
                 let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                 // h = −max_n (|n·rel| − d): the constraint value of this pair.
-                let (mut m, mut arg) = (f64::NEG_INFINITY, [0.0; 3]);
-                for (n, d) in &con.facets {
-                    let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
-                    let v = dot.abs() - d;
-                    if v > m {
-                        m = v;
-                        arg = n.map(|x| x * dot.signum());
-                    }
-                }
+                let (m, arg) = con.active_facet(&rel);
                 if -m > best {
                     best = -m;
                     best_dir = (arg, gi);

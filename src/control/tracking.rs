@@ -67,6 +67,16 @@ impl TrackingBounds {
         Ok(TrackingBounds { gains, sigma_m, sigma_max, eps, eps_p, eps_v, robust_extra })
     }
 
+    /// The bounds with the default gains and the model's certified `σ_m`,
+    /// `σ_M` (embedded certificate, or computed when there is none).
+    ///
+    /// # Errors
+    /// As `dynamics::eigen_bounds_cached` and [`TrackingBounds::new`].
+    pub fn certified(model: &crate::model::Model) -> Result<Self> {
+        let (eig, _) = crate::dynamics::eigen_bounds_cached(model, None, &crate::dynamics::EigenBoundOptions::default())?;
+        Self::new(Gains::default(), eig.sigma_m, eig.sigma_max)
+    }
+
     /// Bound on `|v_j|` (and `‖v‖`) of the robust input, given `ρ̄ ≥ ‖ρ‖`.
     pub fn robust_input_bound(&self, rho_norm: f64) -> f64 {
         add_up(rho_norm, self.robust_extra)

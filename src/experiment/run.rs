@@ -215,12 +215,7 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
             let series = crate::report::constraint_series(model, &sys, &out.certificates, &out.trajectory, 10);
             crate::report::write_constraint_plot(&opts.out.join("plots").join(format!("constraints_{}.svg", spec.name())), &format!("{} trial {trial}", spec.name()), &series)?;
         }
-        let mut certs = String::new();
-        for c in &out.certificates {
-            certs.push_str(&c.to_line());
-            certs.push('\n');
-        }
-        write_atomic(&dir.join("certificates.jsonl"), &certs)?;
+        write_atomic(&dir.join("certificates.jsonl"), &crate::certificate::Certificate::to_jsonl(&out.certificates))?;
         if opts.trial.record_trajectory {
             write_atomic(&dir.join("trajectory.json"), &crate::report::trajectory_json(&out.trajectory))?;
         }

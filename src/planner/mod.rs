@@ -9,6 +9,7 @@ mod receding;
 mod solver;
 
 pub use iteration::{IterationOutcome, Method, Planner, PlannerSettings};
-pub use problem::{wrap_angle, Objective, PlanningProblem, Rejection};
+pub use hlp::wrap_angle;
+pub use problem::{Objective, PlanningProblem, Rejection};
 pub use receding::{at_goal, run_trial, Executor, NominalExecutor, Outcome, TrialRecord, TrialSettings};
 pub use solver::{OpenSolver, Solver, SolverOutcome};

@@ -11,6 +11,7 @@
 
 use crate::certificate::{Bound, IntervalBounds};
 use crate::constraints::{CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
+use super::hlp::wrap_angle;
 use crate::trajectory::{poly3, DesiredState, PlanSettings, A, B, C};
 
 /// The objective's ingredients.
@@ -21,17 +22,6 @@ pub struct Objective {
     pub waypoint: Vec<f64>,
     /// Joints without position limits: differences are wrapped to `(−π, π]`.
     pub continuous: Vec<bool>,
-}
-
-/// `x` wrapped to `(−π, π]`.
-pub fn wrap_angle(x: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let y = x.rem_euclid(two_pi);
-    if y > std::f64::consts::PI {
-        y - two_pi
-    } else {
-        y
-    }
 }
 
 impl Objective {
@@ -150,14 +140,7 @@ impl PlanningProblem {
             }
             for con in cons {
                 let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
-                let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
-                for (nrm, d) in &con.facets {
-                    let dot = nrm[0] * rel[0] + nrm[1] * rel[1] + nrm[2] * rel[2];
-                    if dot.abs() - d > best {
-                        best = dot.abs() - d;
-                        dir = nrm.map(|x| x * dot.signum());
-                    }
-                }
+                let (best, dir) = con.active_facet(&rel);
                 // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
                 values[row] = -10.0 * best + m;
                 if let Some(g) = grads.as_deref_mut() {

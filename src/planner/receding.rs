@@ -73,7 +73,7 @@ pub struct TrialRecord {
 /// Whether `q` is within `tol` of `goal` on every joint.
 pub fn at_goal(q: &[f64], goal: &[f64], continuous: &[bool], tol: f64) -> bool {
     q.iter().zip(goal).zip(continuous).all(|((a, b), &c)| {
-        let d = if c { super::problem::wrap_angle(a - b) } else { a - b };
+        let d = if c { super::hlp::wrap_angle(a - b) } else { a - b };
         d.abs() <= tol
     })
 }

@@ -3,8 +3,8 @@
 use super::{Claim, ClaimReport};
 use crate::certificate::{Verdict, Verifier, VerifyOptions};
 use crate::constraints::{BoxObstacle, CollisionConstraint, ContactConstraint};
-use crate::control::{Gains, RobustController, TrackingBounds};
-use crate::dynamics::{eigen_bounds_cached, object_wrench, rnea, EigenBoundOptions, RneaInput};
+use crate::control::{RobustController, TrackingBounds};
+use crate::dynamics::{object_wrench, rnea, RneaInput};
 use crate::interval::Interval;
 use crate::model::{builtin, Model};
 use crate::planner::{Method, Planner, PlannerSettings};
@@ -33,8 +33,7 @@ pub const CLAIMS: &[Claim] = &[
 ];
 
 fn bounds(model: &Model) -> TrackingBounds {
-    let (eig, _) = eigen_bounds_cached(model, None, &EigenBoundOptions::default()).expect("the built-in model has an embedded eigenvalue certificate");
-    TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).expect("valid gains")
+    TrackingBounds::certified(model).expect("the built-in model has an embedded eigenvalue certificate")
 }
 
 fn random_start(r: &mut impl Rng, moving: bool) -> DesiredState {

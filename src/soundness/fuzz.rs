@@ -51,8 +51,8 @@ pub fn certificate_verify(data: &[u8]) {
     }
     if certs.len() <= 4 {
         let model = crate::model::builtin();
-        let (eig, _) = crate::dynamics::eigen_bounds_cached(&model, None, &crate::dynamics::EigenBoundOptions::default()).expect("embedded certificate");
-        let v = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_cells: 512, ..VerifyOptions::default() });
+        let tb = crate::control::TrackingBounds::certified(&model).expect("embedded certificate");
+        let v = Verifier::new(&model, tb.sigma_m, tb.sigma_max, VerifyOptions { max_cells: 512, ..VerifyOptions::default() });
         for r in v.verify_all(&certs) {
             // A certificate of another model can never be proved for this one.
             let c = &certs.iter().find(|c| c.iteration == r.iteration).expect("report of a certificate");
