@@ -225,8 +225,9 @@ fn graph_paths_avoid_obstacles_and_reach_the_goal() {
     }
     assert!(joint_distance(&model, &q, &w.goal) < 1e-9, "goal not reached after {steps} waypoints");
 
-    // Worlds with obstacles: every path point and the segments between them
-    // miss the inflated obstacles; pruned nodes are the colliding ones.
+    // Worlds with obstacles: every path point misses the inflated obstacles,
+    // the segments between them (sampled elsewhere than the planner's own
+    // checks) the true ones; pruned nodes are the colliding ones.
     let tally = Tally::new("graph_path_free");
     let mut found = 0;
     for seed in 0..15 {
@@ -238,15 +239,69 @@ fn graph_paths_avoid_obstacles_and_reach_the_goal() {
         }
         let Some(path) = p.shortest_path(&w.start, &w.goal) else { continue };
         found += 1;
+        for q in &path[1..path.len() - 1] {
+            tally.check(obstacles_overlapping(&model, q, &fat).is_empty());
+        }
         for pair in path.windows(2) {
             let d = joint_diff(&model, &pair[0], &pair[1]);
             for s in 0..=20 {
                 let q: Vec<f64> = pair[0].iter().zip(&d).map(|(a, x)| a + x * s as f64 / 20.0).collect();
-                tally.check(obstacles_overlapping(&model, &q, &fat).is_empty());
+                tally.check(obstacles_overlapping(&model, &q, &w.obstacles).is_empty());
             }
         }
     }
     eprintln!("graph: paths found in {found} of 15 worlds");
     assert!(found >= 8, "paths found in only {found} of 15 worlds");
     tally.finish(500);
+}
+
+/// ∞-norm length of a path whose points are unwrapped along it.
+fn path_length(path: &[Vec<f64>]) -> f64 {
+    path.windows(2).map(|w| w[0].iter().zip(&w[1]).fold(0.0f64, |m, (a, b)| m.max((b - a).abs()))).sum()
+}
+
+#[test]
+fn local_nodes_and_shortcuts_shorten_graph_paths_and_keep_them_level_and_free() {
+    let model = builtin();
+    let dense = small_graph();
+    let sparse = GraphSettings { local_nodes: 0, ..dense.clone() };
+    let (g_dense, _) = GraphPlanner::build(&model, &dense);
+    let (g_sparse, _) = GraphPlanner::build(&model, &sparse);
+    assert_eq!(g_dense.roadmap().nodes, g_sparse.roadmap().nodes, "local settings must not change the roadmap");
+    let nominal = vec![model.nominal_params(&waitr::spatial::Float)];
+    let tally = Tally::new("graph_local_path_level_and_free");
+    let (mut with, mut without, mut compared) = (0.0, 0.0, 0);
+    for seed in 0..12 {
+        let w = random_world(&model, 100 + seed, &WorldSettings::default()).unwrap();
+        let a = g_dense.with_obstacles(&w.obstacles).shortest_path(&w.start, &w.goal);
+        let b = g_sparse.with_obstacles(&w.obstacles).shortest_path(&w.start, &w.goal);
+        if let Some(path) = &a {
+            assert!(joint_distance(&model, path.last().unwrap(), &w.goal) < 1e-9);
+            // Every segment, sampled at other points than the planner's own
+            // checks (every 0.02 rad against obstacles inflated by the
+            // clearance): clear of the true obstacles, and level. The graph
+            // has no safety duty (the planner certifies every plan); this
+            // checks that its margin is not eaten by the sampling.
+            for pair in path.windows(2) {
+                for s in 0..=40 {
+                    let q: Vec<f64> = pair[0].iter().zip(&pair[1]).map(|(x, y)| x + (y - x) * s as f64 / 40.0).collect();
+                    tally.check(obstacles_overlapping(&model, &q, &w.obstacles).is_empty());
+                    tally.check(waitr::planner::hlp::level::static_contact_ratio(&model, &nominal, &q) <= dense.edge_contact_factor * 1.05);
+                }
+            }
+        }
+        // The local nodes only add to the graph and a shortcut never
+        // lengthens a path, so a roadmap path implies a path no longer.
+        if let Some(pb) = &b {
+            let pa = a.as_ref().expect("adding nodes cannot lose a path");
+            assert!(path_length(pa) <= path_length(pb) + 1e-9, "seed {seed}: {} > {}", path_length(pa), path_length(pb));
+            with += path_length(pa);
+            without += path_length(pb);
+            compared += 1;
+        }
+    }
+    eprintln!("graph paths over {compared} worlds: {with:.2} rad with local nodes and shortcuts, {without:.2} rad on the roadmap alone");
+    assert!(compared >= 6, "only {compared} worlds compared");
+    assert!(with < 0.8 * without, "local nodes shortened the paths only from {without:.2} to {with:.2} rad");
+    tally.finish(2000);
 }

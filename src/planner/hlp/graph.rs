@@ -6,6 +6,14 @@
 //! in collision with the (inflated) obstacles are removed, edges are checked
 //! lazily when a shortest path (Dijkstra) uses them, and the waypoint is the
 //! point a fixed distance ahead along the path.
+//!
+//! A few thousand nodes leave a 7-dimensional roadmap sparse: measured on the
+//! experiment's first 20 worlds, its shortest paths were 1–6× the direct
+//! distance, and every world whose path exceeded 3.3 rad ended at the
+//! iteration cap. So each search also samples level configurations near the
+//! straight segment from the robot to the goal and joins them to their
+//! nearest neighbours (those edges checked lazily, like the roadmap's), and
+//! the path found is shortened greedily by straight level, free segments.
 
 use super::level::{joint_diff, joint_distance, static_contact_ratio, above_floor, LevelSampler, LevelSettings};
 use super::{HighLevelPlanner, StraightLine};
@@ -39,7 +47,22 @@ pub struct GraphSettings {
     pub clearance: f64,
     /// The waypoint lies this far ahead along the path (rad, ∞-norm).
     pub lookahead: f64,
+    /// Level configurations sampled per search near the straight segment
+    /// from the robot to the goal (0: the roadmap alone).
+    #[serde(default = "default_local_nodes")]
+    pub local_nodes: usize,
+    /// How far (rad, each joint) a local sample may lie from the segment.
+    #[serde(default = "default_local_radius")]
+    pub local_radius: f64,
     pub seed: u64,
+}
+
+fn default_local_nodes() -> usize {
+    GraphSettings::default().local_nodes
+}
+
+fn default_local_radius() -> f64 {
+    GraphSettings::default().local_radius
 }
 
 impl Default for GraphSettings {
@@ -54,6 +77,8 @@ impl Default for GraphSettings {
             collision_resolution: 0.02,
             clearance: 0.02,
             lookahead: std::f64::consts::PI / 72.0,
+            local_nodes: 400,
+            local_radius: 0.5,
             seed: 0,
         }
     }
@@ -83,6 +108,13 @@ pub struct GraphStats {
     /// Wall time of the roadmap's build (s), also when it came from the cache.
     pub build_seconds: f64,
     pub from_cache: bool,
+}
+
+/// Does the straight segment `a → b` keep the tray level (static contact
+/// with the nominal parameters within `edge_contact_factor`) and every box
+/// above the floor, at the sampled configurations? The test of every edge.
+fn segment_level(model: &Model, nominal: &[Vec<crate::model::BodyParams<crate::spatial::Float>>], settings: &GraphSettings, a: &[f64], b: &[f64]) -> bool {
+    segment_samples(model, a, b, settings.edge_resolution).all(|q| static_contact_ratio(model, nominal, &q) <= settings.edge_contact_factor && above_floor(model, &q, 0.0))
 }
 
 /// Configurations `from → to` at spacing at most `res` (∞-norm), both ends
@@ -137,13 +169,7 @@ impl Roadmap {
         let mut candidates = candidates;
         candidates.sort_unstable();
         candidates.dedup();
-        let edges: Vec<(u32, u32)> = candidates
-            .into_par_iter()
-            .filter(|&(a, b)| {
-                let (qa, qb) = (&nodes[a as usize], &nodes[b as usize]);
-                segment_samples(model, qa, qb, settings.edge_resolution).all(|q| static_contact_ratio(model, nominal, &q) <= settings.edge_contact_factor && above_floor(model, &q, 0.0))
-            })
-            .collect();
+        let edges: Vec<(u32, u32)> = candidates.into_par_iter().filter(|&(a, b)| segment_level(model, nominal, settings, &nodes[a as usize], &nodes[b as usize])).collect();
         Roadmap { format: ROADMAP_FORMAT.into(), model_digest: model.digest(), settings: settings.clone(), nodes, edges, build_seconds: t0.elapsed().as_secs_f64() }
     }
 
@@ -320,18 +346,72 @@ impl GraphPlanner {
     }
 
     fn segment_level(&self, a: &[f64], b: &[f64]) -> bool {
-        let nominal = vec![self.model.nominal_params(&crate::spatial::Float)];
-        segment_samples(&self.model, a, b, self.roadmap.settings.edge_resolution).all(|q| static_contact_ratio(&self.model, &nominal, &q) <= self.roadmap.settings.edge_contact_factor)
+        let nominal = [self.model.nominal_params(&crate::spatial::Float)];
+        segment_level(&self.model, &nominal, &self.roadmap.settings, a, b)
     }
 
-    /// Free nodes within `max_edge` of `q`, nearest first, at most
-    /// `3 × neighbours` (the start and goal try more candidates than nodes do).
-    fn nearest_free(&self, q: &[f64]) -> Vec<(usize, f64)> {
+    /// Shorten a path greedily: from each kept point jump to the farthest
+    /// later point that a straight segment reaches while staying level,
+    /// above the floor and clear of the inflated obstacles (the tests of an
+    /// edge). A roadmap of a few thousand nodes in 7 dimensions zigzags; the
+    /// shortcut path is what the robot, moving at most `η` per joint and
+    /// iteration, can follow in fewer iterations. Only segments along which
+    /// no continuous joint turns more than half a turn are tried, so the
+    /// straight line in the unwrapped coordinates the path follows is the
+    /// segment that was checked.
+    fn shortcut(&self, points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+        let mut out = vec![points[0].clone()];
+        let mut i = 0;
+        while i + 1 < points.len() {
+            let straight = |j: usize| joint_diff(&self.model, &points[i], &points[j]).iter().zip(points[j].iter().zip(&points[i])).all(|(d, (b, a))| (d - (b - a)).abs() < 1e-9);
+            let next = (i + 2..points.len()).rev().find(|&j| straight(j) && self.segment_level(&points[i], &points[j]) && self.segment_free(&points[i], &points[j])).unwrap_or(i + 1);
+            out.push(points[next].clone());
+            i = next;
+        }
+        out
+    }
+
+    /// The `limit` nearest free roadmap nodes and, separately, the `limit`
+    /// nearest `local` nodes (numbered after the roadmap) within `max_edge`
+    /// of `q`: taking both keeps a dense local cluster joined to the roadmap.
+    fn nearest_free(&self, q: &[f64], local: &[Vec<f64>], limit: usize) -> Vec<(usize, f64)> {
         let s = &self.roadmap.settings;
-        let mut near: Vec<(usize, f64)> = self.roadmap.nodes.iter().enumerate().filter(|(i, _)| self.node_free[*i]).map(|(i, x)| (i, joint_distance(&self.model, q, x))).filter(|(_, d)| *d <= s.max_edge).collect();
-        near.sort_by(|a, b| a.1.total_cmp(&b.1));
-        near.truncate(3 * s.neighbours);
-        near
+        let nearest = |pool: &mut dyn Iterator<Item = (usize, &Vec<f64>)>| {
+            let mut near: Vec<(usize, f64)> = pool.map(|(i, x)| (i, joint_distance(&self.model, q, x))).filter(|(_, d)| *d <= s.max_edge && *d > 0.0).collect();
+            near.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+            near.truncate(limit);
+            near
+        };
+        let mut out = nearest(&mut self.roadmap.nodes.iter().enumerate().filter(|(i, _)| self.node_free[*i]));
+        out.extend(nearest(&mut local.iter().enumerate().map(|(i, x)| (self.roadmap.nodes.len() + i, x))));
+        out
+    }
+
+    /// Level, free configurations near the segment `from → goal`, sampled
+    /// with a generator seeded by the query (so a trial stays deterministic).
+    fn local_nodes(&self, from: &[f64], goal: &[f64]) -> Vec<Vec<f64>> {
+        let s = &self.roadmap.settings;
+        if s.local_nodes == 0 {
+            return Vec::new();
+        }
+        let key = from.iter().chain(goal).fold(s.seed ^ 0x6c6f_6361_6c00, |h, x| (h ^ x.to_bits()).wrapping_mul(0x100_0000_01b3));
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(key);
+        let sampler = LevelSampler::new(&self.model, &s.level);
+        let d = joint_diff(&self.model, from, goal);
+        let mut out = Vec::with_capacity(s.local_nodes);
+        for _ in 0..4 * s.local_nodes {
+            if out.len() == s.local_nodes {
+                break;
+            }
+            let t: f64 = rand::Rng::gen_range(&mut r, 0.0..=1.0);
+            let centre: Vec<f64> = from.iter().zip(&d).map(|(a, x)| a + t * x).collect();
+            if let Some(q) = sampler.sample(&self.model, &mut r, Some((&centre, s.local_radius))) {
+                if self.configuration_free(&q) {
+                    out.push(q);
+                }
+            }
+        }
+        out
     }
 
     /// The shortest collision-free path `from → goal` through the roadmap
@@ -342,13 +422,25 @@ impl GraphPlanner {
     pub fn shortest_path(&mut self, from: &[f64], goal: &[f64]) -> Option<Vec<Vec<f64>>> {
         self.searches += 1;
         let n = self.roadmap.nodes.len();
-        let (src, dst) = (n, n + 1);
+        let local = self.local_nodes(from, goal);
+        let nl = local.len();
+        let (src, dst) = (n + nl, n + nl + 1);
+        let node = |i: usize| -> &[f64] { if i < n { &self.roadmap.nodes[i] } else { &local[i - n] } };
+        let k = self.roadmap.settings.neighbours;
+        // Edges of the local nodes (both directions), checked lazily.
+        let mut local_adj: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
+        for (li, q) in local.iter().enumerate() {
+            for (j, w) in self.nearest_free(q, &local, k) {
+                local_adj.entry(n + li).or_default().push((j, w));
+                local_adj.entry(j).or_default().push((n + li, w));
+            }
+        }
+        let mut local_ok: HashMap<(usize, usize), bool> = HashMap::new();
         // Connections of the two virtual nodes (level and collision-checked now).
         let mut extra: Vec<Vec<(usize, f64)>> = vec![Vec::new(), Vec::new()];
         for (side, q) in [(0usize, from), (1, goal)] {
-            for (i, d) in self.nearest_free(q) {
-                let node = &self.roadmap.nodes[i];
-                if self.segment_level(q, node) && self.segment_free(q, node) {
+            for (i, d) in self.nearest_free(q, &local, 3 * k) {
+                if self.segment_level(q, node(i)) && self.segment_free(q, node(i)) {
                     extra[side].push((i, d));
                 }
             }
@@ -356,8 +448,8 @@ impl GraphPlanner {
         let direct = joint_distance(&self.model, from, goal);
         let direct_ok = direct <= self.roadmap.settings.max_edge && self.segment_level(from, goal) && self.segment_free(from, goal);
         loop {
-            let mut dist = vec![f64::INFINITY; n + 2];
-            let mut prev = vec![usize::MAX; n + 2];
+            let mut dist = vec![f64::INFINITY; n + nl + 2];
+            let mut prev = vec![usize::MAX; n + nl + 2];
             let mut heap = BinaryHeap::new();
             dist[src] = 0.0;
             heap.push(Entry(0.0, src));
@@ -384,10 +476,17 @@ impl GraphPlanner {
                     }
                     continue;
                 }
-                for &(v, w) in &self.adjacency[u] {
-                    let v = v as usize;
-                    let key = (u.min(v) as u32, u.max(v) as u32);
-                    if self.node_free[v] && self.edge_free.get(&key) != Some(&false) {
+                if u < n {
+                    for &(v, w) in &self.adjacency[u] {
+                        let v = v as usize;
+                        let key = (u.min(v) as u32, u.max(v) as u32);
+                        if self.node_free[v] && self.edge_free.get(&key) != Some(&false) {
+                            relax(v, w, &mut heap);
+                        }
+                    }
+                }
+                for &(v, w) in local_adj.get(&u).map_or(&[][..], |x| &x[..]) {
+                    if local_ok.get(&(u.min(v), u.max(v))) != Some(&false) {
                         relax(v, w, &mut heap);
                     }
                 }
@@ -404,35 +503,50 @@ impl GraphPlanner {
                 idx.push(prev[*idx.last().unwrap()]);
             }
             idx.reverse();
-            // Check the roadmap edges on this path; retry without blocked ones.
+            // Check the edges on this path; retry without blocked ones. A
+            // roadmap edge was tested level when the roadmap was built; an
+            // edge to a local node is tested level and free now.
             let mut blocked = false;
             for w in idx.windows(2) {
                 let (a, b) = (w[0], w[1]);
-                if a >= n || b >= n {
+                if a >= src || b >= src {
                     continue;
                 }
-                let key = (a.min(b) as u32, a.max(b) as u32);
-                let free = match self.edge_free.get(&key) {
-                    Some(&f) => f,
-                    None => {
-                        let f = self.segment_free(&self.roadmap.nodes[a], &self.roadmap.nodes[b]);
-                        self.edge_free.insert(key, f);
-                        f
-                    }
-                };
-                blocked |= !free;
+                if a < n && b < n {
+                    let key = (a.min(b) as u32, a.max(b) as u32);
+                    let free = match self.edge_free.get(&key) {
+                        Some(&f) => f,
+                        None => {
+                            let f = self.segment_free(node(a), node(b));
+                            self.edge_free.insert(key, f);
+                            f
+                        }
+                    };
+                    blocked |= !free;
+                } else {
+                    let key = (a.min(b), a.max(b));
+                    let ok = match local_ok.get(&key) {
+                        Some(&f) => f,
+                        None => {
+                            let f = self.segment_level(node(a), node(b)) && self.segment_free(node(a), node(b));
+                            local_ok.insert(key, f);
+                            f
+                        }
+                    };
+                    blocked |= !ok;
+                }
             }
             if blocked {
                 continue;
             }
             let mut points: Vec<Vec<f64>> = vec![from.to_vec()];
             for &i in &idx[1..] {
-                let target = if i == dst { goal } else { &self.roadmap.nodes[i][..] };
+                let target = if i == dst { goal } else { node(i) };
                 let last = points.last().unwrap();
                 let d = joint_diff(&self.model, last, target);
                 points.push(last.iter().zip(&d).map(|(a, x)| a + x).collect());
             }
-            return Some(points);
+            return Some(self.shortcut(points));
         }
     }
 
