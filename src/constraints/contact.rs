@@ -20,11 +20,15 @@ use crate::interval::Interval;
 use crate::pz::Pz;
 use crate::reach::IntervalReach;
 
-/// A polynomial in `k`: `c + Σ g Π k_j^e`.
+/// A polynomial in `k`: `c + Σ g Π k_j^e`. The monomials are stored flat
+/// (factors of term `t` at `factors[starts[t]..starts[t + 1]]`), since the
+/// optimiser walks every term of every constraint at each evaluation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KPoly {
     pub constant: f64,
-    pub terms: Vec<(Vec<(usize, u8)>, f64)>,
+    coeffs: Vec<f64>,
+    starts: Vec<u32>,
+    factors: Vec<(u16, u8)>,
 }
 
 /// Powers `k_j^e` for `e ≤ PowTable::DEGREE`, computed once per `k` and
@@ -71,13 +75,43 @@ impl PowTable {
 }
 
 impl KPoly {
+    /// The constant polynomial `c`.
+    pub fn constant(c: f64) -> Self {
+        KPoly { constant: c, coeffs: Vec::new(), starts: vec![0], factors: Vec::new() }
+    }
+
+    /// Add the term `g Π k_j^e` (factors as `(j, e)`, each `j` at most once).
+    ///
+    /// # Panics
+    /// If a joint index does not fit in 16 bits.
+    #[track_caller]
+    pub fn push_term(&mut self, monomial: &[(usize, u8)], g: f64) {
+        self.factors.extend(monomial.iter().map(|&(j, e)| (u16::try_from(j).expect("KPoly: joint index above 65535"), e)));
+        self.coeffs.push(g);
+        self.starts.push(self.factors.len() as u32);
+    }
+
+    /// Number of terms (the constant not counted).
+    pub fn len(&self) -> usize {
+        self.coeffs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.coeffs.is_empty()
+    }
+
+    /// The terms as (factors, coefficient).
+    pub fn terms(&self) -> impl Iterator<Item = (&[(u16, u8)], f64)> + '_ {
+        self.coeffs.iter().enumerate().map(|(t, &g)| (&self.factors[self.starts[t] as usize..self.starts[t + 1] as usize], g))
+    }
+
     pub fn eval(&self, k: &[f64]) -> f64 {
         self.eval_pw(&PowTable::new(k))
     }
 
     /// Value at the `k` of the power table.
     pub fn eval_pw(&self, pw: &PowTable) -> f64 {
-        self.terms.iter().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| pw.pow(j, e)).product::<f64>())
+        self.terms().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| pw.pow(j as usize, e)).product::<f64>())
     }
 
     /// Value and gradient.
@@ -95,29 +129,29 @@ impl KPoly {
 
     /// `grad += scale · ∇P` at the table's `k`.
     pub fn add_grad_pw(&self, pw: &PowTable, scale: f64, grad: &mut [f64]) {
-        for (m, g) in &self.terms {
+        for (m, g) in self.terms() {
             for (d, &(jd, ed)) in m.iter().enumerate() {
-                let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd, ed);
+                let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd as usize, ed);
                 for (o, &(jo, eo)) in m.iter().enumerate() {
                     if o != d {
-                        f *= pw.pow(jo, eo);
+                        f *= pw.pow(jo as usize, eo);
                     }
                 }
-                grad[jd] += f;
+                grad[jd as usize] += f;
             }
         }
     }
 
     /// Enclosure of the value over all of `k ∈ [−1, 1]^n` (`|k^α| ≤ 1`).
     pub fn range(&self) -> Interval {
-        let r = self.terms.iter().fold(0.0, |acc, (_, g)| add_up(acc, g.abs()));
+        let r = self.coeffs.iter().fold(0.0, |acc, g| add_up(acc, g.abs()));
         Interval::centered(self.constant, r)
     }
 
     /// Rigorous enclosure of the value at `k` (interval arithmetic).
     pub fn eval_interval(&self, k: &[f64]) -> Interval {
-        self.terms.iter().fold(Interval::point(self.constant), |acc, (m, g)| {
-            acc + m.iter().fold(Interval::point(*g), |p, &(j, e)| p * Interval::point(k[j]).powi(e as u32))
+        self.terms().fold(Interval::point(self.constant), |acc, (m, g)| {
+            acc + m.iter().fold(Interval::point(g), |p, &(j, e)| p * Interval::point(k[j as usize]).powi(e as u32))
         })
     }
 }
@@ -147,7 +181,7 @@ impl Component {
     /// `‖g_group‖₂` instead of `Σ|g|`; everything else contributes `|g|`.
     pub fn from_pz<const N: usize>(p: &Pz<N>, c: usize, n_joints: usize) -> Component {
         use crate::pz::IndetKind;
-        let mut terms = Vec::new();
+        let mut poly = KPoly::constant(p.center()[c]);
         let mut radius = p.remainder()[c];
         let mut ball_sq = [0.0f64; 3];
         for i in 0..p.len() {
@@ -162,7 +196,8 @@ impl Component {
                 if g.abs() < FOLD_BELOW {
                     radius = add_up(radius, g.abs());
                 } else {
-                    terms.push((mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect(), g));
+                    let m: Vec<(usize, u8)> = mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect();
+                    poly.push_term(&m, g);
                 }
                 continue;
             }
@@ -183,7 +218,7 @@ impl Component {
         for b in ball_sq {
             radius = add_up(radius, crate::interval::round::sqrt_up(b));
         }
-        Component { poly: KPoly { constant: p.center()[c], terms }, radius }
+        Component { poly, radius }
     }
 }
 
@@ -243,15 +278,15 @@ impl ContactConstraint {
 
     /// Values and gradients (floating point, for the optimiser).
     pub fn eval(&self, k: &[f64], grad: Option<&mut [Vec<f64>; 3]>) -> ContactValues {
-        let n = k.len();
-        let mut g = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        self.eval_pw(&PowTable::new(k), grad)
+    }
+
+    /// [`ContactConstraint::eval`] at the `k` of a power table shared by
+    /// every constraint evaluated there; gradients only when asked for.
+    pub fn eval_pw(&self, pw: &PowTable, grad: Option<&mut [Vec<f64>; 3]>) -> ContactValues {
+        let n = pw.k.len();
         let comps = [&self.fx, &self.fy, &self.fz, &self.nx, &self.ny];
-        let mut v = [0.0; 5];
-        let pw = PowTable::new(k);
-        for c in 0..5 {
-            v[c] = comps[c].poly.eval_pw(&pw);
-            comps[c].poly.add_grad_pw(&pw, 1.0, &mut g[c]);
-        }
+        let v: [f64; 5] = std::array::from_fn(|c| comps[c].poly.eval_pw(pw));
         let sq_up = |c: usize| -> (f64, f64) {
             // (|P| + R)² and its derivative factor 2(|P| + R) sign(P).
             let a = v[c].abs() + comps[c].radius;
@@ -265,10 +300,24 @@ impl ContactConstraint {
         let (ny2, dny2) = sq_up(4);
         let (mu2, r2) = (self.mu * self.mu, self.patch_radius * self.patch_radius);
         if let Some(out) = grad {
+            // The five components' gradients, on the stack for arms of up
+            // to 16 joints.
+            let mut stack = [0.0f64; 5 * 16];
+            let mut heap = Vec::new();
+            let g: &mut [f64] = if n <= 16 {
+                &mut stack[..5 * n]
+            } else {
+                heap.resize(5 * n, 0.0);
+                &mut heap
+            };
+            for (c, gc) in g.chunks_exact_mut(n).enumerate() {
+                comps[c].poly.add_grad_pw(pw, 1.0, gc);
+            }
+            let gc = |c: usize, j: usize| g[c * n + j];
             for j in 0..n {
-                out[0][j] = -g[2][j];
-                out[1][j] = dx2 * g[0][j] + dy2 * g[1][j] - mu2 * dz2 * g[2][j];
-                out[2][j] = dnx2 * g[3][j] + dny2 * g[4][j] - r2 * dz2 * g[2][j];
+                out[0][j] = -gc(2, j);
+                out[1][j] = dx2 * gc(0, j) + dy2 * gc(1, j) - mu2 * dz2 * gc(2, j);
+                out[2][j] = dnx2 * gc(3, j) + dny2 * gc(4, j) - r2 * dz2 * gc(2, j);
             }
         }
         ContactValues { sep: -lower_z + self.margin, slip: x2 + y2 - mu2 * z2, tip: nx2 + ny2 - r2 * z2 }

@@ -103,8 +103,9 @@ impl PlanningProblem {
         let m = self.solver_margin;
         let mut row = 0;
         let mut cg = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let pw = crate::constraints::PowTable::new(k);
         for c in self.watched_contact.iter().map(|&i| &self.contact[i]) {
-            let v = c.eval(k, grads.as_ref().map(|_| &mut cg));
+            let v = c.eval_pw(&pw, grads.as_ref().map(|_| &mut cg));
             for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
                 values[row + i] = x + m;
                 if let Some(g) = grads.as_deref_mut() {
@@ -128,7 +129,6 @@ impl PlanningProblem {
             row += 1;
         }
         let mut jc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let pw = crate::constraints::PowTable::new(k);
         for (centre, cons) in &self.collision.groups {
             // The swept box's centre and its Jacobian, once per box.
             let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval_pw(&pw));

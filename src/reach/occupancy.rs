@@ -46,7 +46,7 @@ fn flat(m: &Mat3) -> [f64; 9] {
 
 /// Split a 3-vector PZ into its `k`-only polynomial centre and `k`-free generators.
 fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
-    let mut centre: [KPoly; 3] = std::array::from_fn(|c| KPoly { constant: p.center()[c], terms: Vec::new() });
+    let mut centre: [KPoly; 3] = std::array::from_fn(|c| KPoly::constant(p.center()[c]));
     // Per coordinate, k-terms below `CENTRE_FOLD_BELOW` m are summed into one
     // axis generator: the optimiser evaluates far fewer terms.
     let mut small = [0.0f64; 3];
@@ -57,7 +57,7 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
             let m: Vec<(usize, u8)> = mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect();
             for c in 0..3 {
                 if g[c].abs() >= CENTRE_FOLD_BELOW {
-                    centre[c].terms.push((m.clone(), g[c]));
+                    centre[c].push_term(&m, g[c]);
                 } else {
                     small[c] = add_up(small[c], g[c].abs());
                 }
