@@ -49,6 +49,15 @@ impl Interval {
     pub fn cos(self) -> Interval {
         periodic_range(self, pio2(), cos_point)
     }
+
+    /// `(self.sin(), self.cos())`, equal to the two calls but with one
+    /// series evaluation per endpoint instead of two (rotations need both).
+    pub fn sin_cos(self) -> (Interval, Interval) {
+        if self.is_point() && self.lo().is_finite() && self.lo().abs() <= MAX_REDUCIBLE {
+            return sin_cos_point(self.lo());
+        }
+        (self.sin(), self.cos())
+    }
 }
 
 /// Rigorous enclosures of `sin x` and `cos x` at one float `x`.

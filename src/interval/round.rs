@@ -18,34 +18,57 @@ pub const UNIT_ROUNDOFF: f64 = 1.0 / 9_007_199_254_740_992.0;
 /// underflow can add to one multiplication (the true bound is half of it).
 pub const UNDERFLOW_UNIT: f64 = f64::from_bits(1);
 
+/// The float after `x` toward `+∞`, exactly `f64::next_up` (the same value
+/// for every input, NaN kept NaN) but with selects instead of branches: the
+/// standard version branches on the sign, which interval arithmetic on
+/// mixed-sign data cannot predict (it made rounding most of the cost of an
+/// interval RNEA).
+#[inline(always)]
+fn step_up(x: f64) -> f64 {
+    let b = x.to_bits();
+    // +1 on the bits of a positive number, −1 on those of a negative one.
+    let stepped = b.wrapping_add(1).wrapping_sub((b >> 63) << 1);
+    let r = if b << 1 == 0 { 1 } else { stepped };
+    f64::from_bits(if x.is_nan() || x == f64::INFINITY { b } else { r })
+}
+
+/// The float after `x` toward `−∞`, exactly `f64::next_down` (see [`step_up`]).
+#[inline(always)]
+fn step_down(x: f64) -> f64 {
+    let b = x.to_bits();
+    let stepped = b.wrapping_sub(1).wrapping_add((b >> 63) << 1);
+    let r = if b << 1 == 0 { 0x8000_0000_0000_0001 } else { stepped };
+    f64::from_bits(if x.is_nan() || x == f64::NEG_INFINITY { b } else { r })
+}
+
 #[inline]
 pub fn down(x: f64) -> f64 {
-    x.next_down()
+    step_down(x)
 }
 
 #[inline]
 pub fn up(x: f64) -> f64 {
-    x.next_up()
+    step_up(x)
 }
 
 #[inline]
 pub fn add_down(a: f64, b: f64) -> f64 {
-    (a + b).next_down()
+    step_down(a + b)
 }
 
 #[inline]
 pub fn add_up(a: f64, b: f64) -> f64 {
-    (a + b).next_up()
+    step_up(a + b)
 }
 
 #[inline]
 pub fn sub_down(a: f64, b: f64) -> f64 {
-    (a - b).next_down()
+    step_down(a - b)
 }
 
 #[inline]
 pub fn sub_up(a: f64, b: f64) -> f64 {
-    (a - b).next_up()
+    step_up(a - b)
 }
 
 /// Lower bound of `a·b`. A product with a zero factor is exactly zero (this
@@ -55,7 +78,7 @@ pub fn mul_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        (a * b).next_down()
+        step_down(a * b)
     }
 }
 
@@ -65,7 +88,7 @@ pub fn mul_up(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         0.0
     } else {
-        (a * b).next_up()
+        step_up(a * b)
     }
 }
 
@@ -74,7 +97,7 @@ pub fn div_down(a: f64, b: f64) -> f64 {
     if a == 0.0 {
         0.0
     } else {
-        (a / b).next_down()
+        step_down(a / b)
     }
 }
 
@@ -83,7 +106,7 @@ pub fn div_up(a: f64, b: f64) -> f64 {
     if a == 0.0 {
         0.0
     } else {
-        (a / b).next_up()
+        step_up(a / b)
     }
 }
 
@@ -93,7 +116,7 @@ pub fn sqrt_down(a: f64) -> f64 {
     if a <= 0.0 {
         0.0
     } else {
-        a.sqrt().next_down().max(0.0)
+        step_down(a.sqrt()).max(0.0)
     }
 }
 
@@ -102,7 +125,7 @@ pub fn sqrt_up(a: f64) -> f64 {
     if a <= 0.0 {
         0.0
     } else {
-        a.sqrt().next_up()
+        step_up(a.sqrt())
     }
 }
 
@@ -138,4 +161,34 @@ pub fn underflow_up(count: usize) -> f64 {
 #[inline]
 pub fn dot_error_up(abs_sum: f64, depth: usize, products: usize) -> f64 {
     add_up(mul_up(gamma_up(depth), abs_sum), mul_up(2.0, underflow_up(products)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{step_down, step_up};
+
+    /// The branch-free steps agree bit for bit with the standard library's
+    /// `next_up`/`next_down` (NaN stays NaN).
+    #[test]
+    fn steps_equal_the_standard_next_up_and_next_down() {
+        let special = [0.0, -0.0, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, f64::from_bits(1), -f64::from_bits(1), f64::MAX, f64::MIN, f64::INFINITY, f64::NEG_INFINITY, 1.0, -1.0, f64::EPSILON];
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut checked = 0;
+        let random = std::iter::repeat_with(|| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            f64::from_bits(state)
+        });
+        for x in special.into_iter().chain(random.take(1_000_000)) {
+            if x.is_nan() {
+                assert!(step_up(x).is_nan() && step_down(x).is_nan());
+            } else {
+                assert_eq!(step_up(x).to_bits(), x.next_up().to_bits(), "up {x:e}");
+                assert_eq!(step_down(x).to_bits(), x.next_down().to_bits(), "down {x:e}");
+            }
+            checked += 1;
+        }
+        assert!(checked > 1_000_000);
+    }
 }

@@ -70,7 +70,7 @@ fn taylor(p: &Pz<1>, f: Fun, opts: &TaylorOptions) -> Pz<1> {
         return Pz { rem: [1.0], ..Pz::scalar(0.0) };
     }
     let (sc, cc) = sin_cos_point(c);
-    let (sw, cw) = (whole.sin(), whole.cos());
+    let (sw, cw) = whole.sin_cos();
     // δ = P − c: same monomials and remainder, zero centre (exact).
     let delta = Pz { center: [0.0], ..p.clone() };
 

@@ -67,7 +67,7 @@ impl Algebra for Intervals {
     fn rotation(&self, axis: Vec3, q: &Interval, _joint: usize) -> IMat3 {
         let k = IMat3::skew(IVec3::from_f64(axis));
         let k2 = k.mul_mat(k);
-        let (s, c) = (q.sin(), q.cos());
+        let (s, c) = q.sin_cos();
         let mut r = IMat3::IDENTITY + k2;
         for i in 0..3 {
             for j in 0..3 {
