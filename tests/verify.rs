@@ -521,6 +521,14 @@ fn verify_layering() {
         let path = l.trim_start().trim_start_matches("use ");
         assert!(allowed.iter().any(|a| path.starts_with(a)), "verify.rs: {l}");
     }
+    // The dual algebra it uses for the mean-value form imports only the
+    // spatial trait and the interval type: no PZ or set code.
+    let dual = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/spatial/interval_dual.rs")).unwrap();
+    assert!(layering_violations(&dual).is_empty() && !dual.contains("pz::") && !dual.contains("Pz"));
+    for l in dual.lines().filter(|l| l.trim_start().starts_with("use ")) {
+        let path = l.trim_start().trim_start_matches("use ");
+        assert!(["super::{Algebra, Mat3, Vec3}", "super::IDual", "crate::interval"].iter().any(|a| path.starts_with(a)), "interval_dual.rs: {l}");
+    }
     // The trajectory evaluator it relies on must not build PZs either.
     let ev = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/trajectory/interval_eval.rs")).unwrap();
     assert!(layering_violations(&ev).is_empty() && !ev.contains("pz::"));
@@ -634,4 +642,155 @@ fn verify_planner_certificates() {
     write_jsonl(&dir, &rec.certificates);
     let (code, out, err) = cli(&["verify", dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{out}{err}");
+}
+
+/// A random state box of the size the verifier meets: centre `q` near a
+/// level configuration (or anywhere), radii up to `scale` times the tracking
+/// bounds (`ε_p`, `ε_v`, and `K_r ε_v` for the acceleration).
+fn random_box(r: &mut impl rand::Rng, q0: &[f64], tb: &TrackingBounds, scale: f64) -> [Vec<waitr::interval::Interval>; 3] {
+    use waitr::interval::Interval;
+    let iv = |c: f64, rad: f64| Interval::new(c - rad, c + rad).unwrap();
+    let q = q0.iter().map(|&x| iv(x + r.gen_range(-0.3..0.3), r.gen_range(0.0..scale) * tb.eps_p)).collect();
+    let qd = (0..q0.len()).map(|_| iv(r.gen_range(-0.5..0.5), r.gen_range(0.0..scale) * tb.eps_v)).collect();
+    let qdd = (0..q0.len()).map(|_| iv(r.gen_range(-1.0..1.0), r.gen_range(0.0..scale) * tb.gains.k_r * tb.eps_v)).collect();
+    [q, qd, qdd]
+}
+
+fn point_in(r: &mut impl rand::Rng, b: &[waitr::interval::Interval]) -> Vec<f64> {
+    b.iter().map(|x| if x.lo() < x.hi() { r.gen_range(x.lo()..=x.hi()) } else { x.lo() }).collect()
+}
+
+#[test]
+fn verify_dual_wrench_encloses_values_and_derivatives() {
+    // The interval dual algebra through the RNEA's object wrench: over random
+    // state boxes (with the model's parameter box), the value enclosures
+    // contain the float wrench at sampled points and sampled true parameters,
+    // and the partial-derivative enclosures contain finite-difference
+    // quotients between two points of the box (by the mean value theorem a
+    // quotient equals the derivative at a point between them, inside the box).
+    use rand::Rng;
+    use waitr::spatial::{IDual, IntervalDuals};
+    let model = builtin();
+    let (lo, hi) = eigen(&model);
+    let tb = TrackingBounds::new(Gains::default(), lo, hi).unwrap();
+    let q0 = level_q(&model);
+    let pbox = model.interval_params(&IntervalDuals);
+    let mut r = common::rng(23);
+    let (mut values, mut partials) = (0usize, 0usize);
+    for case in 0..40 {
+        let scale = if case % 2 == 0 { 1.0 } else { 20.0 };
+        let [q, qd, qdd] = random_box(&mut r, &q0, &tb, scale);
+        let seed = |b: &[waitr::interval::Interval], k: usize| -> Vec<IDual> { b.iter().enumerate().map(|(j, &x)| IDual::var(x, 3 * j + k)).collect() };
+        let (dq, dqd, dqdd) = (seed(&q, 0), seed(&qd, 1), seed(&qdd, 2));
+        let (f, mo) = object_wrench(&IntervalDuals, &model, &pbox, &RneaInput { q: &dq, qd: &dqd, qd_aux: None, qdd: &dqdd, gravity: true });
+        let w: Vec<&IDual> = f.iter().chain(mo.iter()).collect();
+        for _ in 0..8 {
+            let vertex = r.gen_bool(0.5);
+            let truth = Model::params_from(&Float, &common::sample_true(&model, &mut r, vertex));
+            let eval = |x: &[Vec<f64>; 3]| -> [f64; 6] {
+                let (f, mo) = object_wrench(&Float, &model, &truth, &RneaInput { q: &x[0], qd: &x[1], qd_aux: None, qdd: &x[2], gravity: true });
+                [f[0], f[1], f[2], mo[0], mo[1], mo[2]]
+            };
+            let x = [point_in(&mut r, &q), point_in(&mut r, &qd), point_in(&mut r, &qdd)];
+            let v = eval(&x);
+            for c in 0..6 {
+                assert!(w[c].value().contains(v[c]), "case {case}: component {c} value {} outside {}", v[c], w[c].value());
+                values += 1;
+            }
+            // A second point differing in one variable, still in the box.
+            let var = r.gen_range(0..21);
+            let (j, k) = (var / 3, var % 3);
+            let b = [&q, &qd, &qdd][k][j];
+            let h = 1e-4 * b.width().max(1e-6);
+            if x[k][j] + h > b.hi() {
+                continue;
+            }
+            let mut y = x.clone();
+            y[k][j] += h;
+            let step = y[k][j] - x[k][j];
+            let u = eval(&y);
+            for c in 0..6 {
+                let fd = (u[c] - v[c]) / step;
+                let p = w[c].partial(var);
+                let tol = 1e-9 * (1.0 + v[c].abs()) / step;
+                assert!(p.lo() - tol <= fd && fd <= p.hi() + tol, "case {case}: ∂w{c}/∂u{var}: quotient {fd} outside {p}");
+                partials += 1;
+            }
+        }
+    }
+    eprintln!("verify dual wrench: {values} values and {partials} partial derivatives checked");
+    assert!(values >= 40 * 8 * 6 && partials >= 500, "too few samples: {values} values, {partials} partials");
+}
+
+#[test]
+fn verify_mean_value_bounds_tighter_and_sound() {
+    // Per state box: the mean-value contact bounds are never above the plain
+    // interval ones (the verifier takes the smaller), and never below a
+    // sampled true value (float wrench at points of the box, true parameters).
+    let model = builtin();
+    let v = verifier(&model);
+    let (lo, hi) = eigen(&model);
+    let tb = TrackingBounds::new(Gains::default(), lo, hi).unwrap();
+    let q0 = level_q(&model);
+    let contact = (model.contact.mu_s.lo(), model.contact.patch_radius.lo(), 0.01);
+    let (mu, rho, margin) = contact;
+    let mut r = common::rng(29);
+    let (mut samples, mut tighter) = (0usize, [0usize; 3]);
+    let mut gain = [0.0f64; 3];
+    let cases = 60;
+    for case in 0..cases {
+        let [q, qd, qdd] = random_box(&mut r, &q0, &tb, if case % 3 == 0 { 4.0 } else { 1.0 });
+        let old = v.contact_bounds(contact, &q, &qd, &qdd, false);
+        let new = v.contact_bounds(contact, &q, &qd, &qdd, true);
+        let mut top = [f64::NEG_INFINITY; 3];
+        for _ in 0..20 {
+            let truth = Model::params_from(&Float, &common::sample_true(&model, &mut r, true));
+            let x = [point_in(&mut r, &q), point_in(&mut r, &qd), point_in(&mut r, &qdd)];
+            let (f, mo) = object_wrench(&Float, &model, &truth, &RneaInput { q: &x[0], qd: &x[1], qd_aux: None, qdd: &x[2], gravity: true });
+            let vals = [margin - f[2], f[0] * f[0] + f[1] * f[1] - mu * mu * f[2] * f[2], mo[0] * mo[0] + mo[1] * mo[1] - rho * rho * f[2] * f[2]];
+            for i in 0..3 {
+                let tol = 1e-9 * (1.0 + f[2] * f[2]);
+                assert!(vals[i] <= new[i] + tol, "case {case}, family {i}: sampled {} above the mean-value bound {}", vals[i], new[i]);
+                top[i] = top[i].max(vals[i]);
+                samples += 1;
+            }
+        }
+        for i in 0..3 {
+            assert!(new[i] <= old[i], "case {case}, family {i}: mean-value bound {} above the plain {}", new[i], old[i]);
+            if new[i] < old[i] {
+                tighter[i] += 1;
+            }
+            // Overestimation removed, relative to the plain bound's.
+            gain[i] += ((old[i] - new[i]) / (old[i] - top[i]).max(1e-300)) / cases as f64;
+        }
+    }
+    eprintln!("verify mean-value bounds: {samples} samples; tighter in {tighter:?} of {cases} boxes; mean share of the overestimation removed {gain:.3?}");
+    assert!(samples >= cases * 60);
+    // The point of the form: it tightens slip and tip in most boxes.
+    assert!(tighter[1] >= cases / 2 && tighter[2] >= cases / 2, "tighter only in {tighter:?} of {cases}");
+}
+
+#[test]
+fn verify_mean_value_proves_more() {
+    // A planner certificate of `waitr experiment` (waitr-sl, trial 0,
+    // iteration 0; tests/data/verify_moving_certificate.jsonl) that the
+    // previous verifier (plain interval evaluation, time split three times
+    // first; the former defaults) leaves Unknown (slip) within the same cell
+    // budget, and that the mean-value form proves; neither refutes it.
+    let model = builtin();
+    let (lo, hi) = eigen(&model);
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/verify_moving_certificate.jsonl")).unwrap();
+    let certs = Certificate::parse_jsonl(&text, "verify_moving_certificate.jsonl").unwrap();
+    let new = Verifier::new(&model, lo, hi, VerifyOptions::default());
+    let old = Verifier::new(&model, lo, hi, VerifyOptions { mean_value: false, time_depth: 3, ..VerifyOptions::default() });
+    let (a, b) = (new.verify_all(&certs), old.verify_all(&certs));
+    print_report("mean-value form", &a[0]);
+    print_report("plain intervals", &b[0]);
+    assert_eq!(a[0].verdict, Verdict::Proved, "{:?}", a[0].failure());
+    assert_eq!(b[0].verdict, Verdict::Unknown, "{:?}", b[0].failure());
+    assert!(family(&a[0], "slip").bound.unwrap() < family(&b[0], "slip").bound.unwrap());
+    // Every family's bound still covers the sampled true values.
+    for (name, f) in a[0].families.iter().filter(|(n, f)| f.required && n != "collision") {
+        assert!(f.sampled.unwrap() <= f.bound.unwrap(), "{name}: sampled {:?} above the bound {:?}", f.sampled, f.bound);
+    }
 }

@@ -4,10 +4,16 @@
 //!
 //! Layering (enforced by `tests/verify.rs`): this file imports only the
 //! interval type, the model, the dynamics, the float plan and its interval
-//! evaluation, the control bounds, the float/interval algebras, the error
-//! type and the certificate format. It never touches the polynomial
-//! zonotopes, the reachable sets, the constraint code or the planner, so a
-//! bug there cannot prove itself right here.
+//! evaluation, the control bounds, the float/interval/interval-dual algebras
+//! (the last, `spatial/interval_dual.rs`, built on the interval type alone),
+//! the error type and the certificate format. It never touches the
+//! polynomial zonotopes, the reachable sets, the constraint code or the
+//! planner, so a bug there cannot prove itself right here.
+//!
+//! The contact families are bounded per cell by the smaller of the plain
+//! interval evaluation and a mean-value (first-order) form whose Jacobian
+//! enclosures come from the interval dual algebra through the same RNEA
+//! ([`Verifier::contact_bounds`]).
 //!
 //! Per time interval `T_i` and family the answer is
 //! - `Refuted` when a sampled true value (a point of the claim's domain,
@@ -25,7 +31,8 @@ use crate::dynamics::{frame_poses, object_wrench, rnea, RneaInput};
 use crate::interval::round::{add_up, mul_up, sqrt_up, sub_up};
 use crate::interval::{IMat3, IVec3, Interval};
 use crate::model::{BodyParams, Inertial, Model};
-use crate::spatial::{Algebra, Float, Intervals};
+use crate::spatial::interval_dual::MAX_VARS;
+use crate::spatial::{Algebra, Float, IDual, IntervalDuals, Intervals};
 use crate::trajectory::{enclose_plan_interval, DesiredState, Plan, PlanSettings};
 use std::time::Instant;
 
@@ -52,18 +59,25 @@ impl std::fmt::Display for Verdict {
 pub struct VerifyOptions {
     /// Deepest time bisection of one interval (`2^depth` pieces at most).
     pub max_depth: u32,
-    /// Time bisections of a piece before its tracking-error box is split.
+    /// Time bisections of a piece before its tracking-error box is split
+    /// (default 0: with the mean-value form the state box is the better
+    /// split; time is split after the state depth is exhausted).
     pub time_depth: u32,
     /// Deepest bisection of the tracking-error box (one dimension per level,
     /// the dimensions ranked by how much collapsing each tightens the bound).
     pub state_depth: u32,
     /// Interval cells evaluated per certificate before refinement stops.
     pub max_cells: usize,
+    /// Bound the contact families by the mean-value form (interval value at
+    /// the cell's midpoint plus the interval Jacobian over the cell times the
+    /// cell's offsets, from the [`IntervalDuals`] algebra) intersected with
+    /// the plain interval evaluation. `false`: the plain evaluation only.
+    pub mean_value: bool,
 }
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { max_depth: 6, time_depth: 3, state_depth: 12, max_cells: 8_000 }
+        VerifyOptions { max_depth: 6, time_depth: 0, state_depth: 12, max_cells: 8_000, mean_value: true }
     }
 }
 
@@ -246,6 +260,8 @@ pub struct Verifier<'m> {
     opts: VerifyOptions,
     mismatch: MismatchBound,
     params_box: Vec<BodyParams<Intervals>>,
+    /// The same box as derivative-free constants of the dual algebra.
+    params_box_dual: Vec<BodyParams<IntervalDuals>>,
     params_nominal: Vec<BodyParams<Intervals>>,
     /// Float parameter sets inside the box, for refutation.
     samples: Vec<Vec<BodyParams<Float>>>,
@@ -306,6 +322,7 @@ impl<'m> Verifier<'m> {
             opts,
             mismatch: MismatchBound::new(model),
             params_box: model.interval_params(&Intervals),
+            params_box_dual: model.interval_params(&IntervalDuals),
             params_nominal: model.nominal_params(&Intervals),
             nominal_f: Model::params_from(&Float, &nominal),
             samples,
@@ -526,7 +543,10 @@ impl<'m> Verifier<'m> {
             // its answer: bound it once, without bisection.
             // Nor can refining collision when a box cannot be placed.
             let placed = unplaced.is_empty() || ctx.obstacles.is_empty();
-            let refine: [bool; NF] = std::array::from_fn(|f| need[f] && fam[f].verdict != Verdict::Refuted && sampled[f].0 <= 0.0 && (f != COLL || placed));
+            // Nor can refining a family already Unknown in an earlier
+            // interval (the certificate's answer is the worst over intervals):
+            // its bound here stays the sound unrefined one.
+            let refine: [bool; NF] = std::array::from_fn(|f| need[f] && fam[f].verdict == Verdict::Proved && sampled[f].0 <= 0.0 && (f != COLL || placed));
             let bounds = self.bound_cell(&ctx, &Cell::whole(s_range, n), (0, 0), need, refine, &mut None, &mut cells);
             own_bounds.push(bounds);
             for f in 0..NF {
@@ -580,7 +600,7 @@ impl<'m> Verifier<'m> {
     #[allow(clippy::too_many_arguments)]
     fn bound_cell(&self, ctx: &PlanCtx<'_>, cell: &Cell, depth: (u32, u32), need: [bool; NF], refine: [bool; NF], ranking: &mut Option<Vec<usize>>, cells: &mut usize) -> [f64; NF] {
         *cells += 1;
-        let (v, a) = self.evaluate_cell(ctx, cell, need);
+        let (v, a, scores) = self.evaluate_cell(ctx, cell, need);
         let open: [bool; NF] = std::array::from_fn(|f| need[f] && refine[f] && !safe(f, v[f]));
         if !open.iter().any(|&x| x) || *cells >= self.opts.max_cells {
             return v;
@@ -593,7 +613,17 @@ impl<'m> Verifier<'m> {
         let split_state = state_helps && sd < o.state_depth && (td >= o.time_depth.min(o.max_depth));
         let split = if split_state {
             if ranking.is_none() {
-                *ranking = Some(self.rank_dimensions(ctx, cell, open, &v, a, cells));
+                // Only contact families open: rank by the mean-value form's
+                // per-variable terms (no extra cells); otherwise by trial.
+                let contact_only = (0..NF).all(|f| !open[f] || f == SEP || f == SLIP || f == TIP);
+                *ranking = Some(match (&scores, contact_only) {
+                    (Some(sc), true) => {
+                        let mut order: Vec<(f64, usize)> = sc.iter().copied().zip(0..).collect();
+                        order.sort_by(|a, b| b.0.total_cmp(&a.0));
+                        order.iter().take(4).map(|&(_, d)| d).collect()
+                    }
+                    _ => self.rank_dimensions(ctx, cell, open, &v, a, cells),
+                });
             }
             let r = ranking.as_ref().expect("set above");
             let d = r[sd as usize % r.len()];
@@ -624,7 +654,7 @@ impl<'m> Verifier<'m> {
                 *c.dim(d) = Interval::point(mid);
                 *cells += 1;
                 c.a_ref = cell.a_ref.or(v_a);
-                let (w, _) = self.evaluate_cell(ctx, &c, open);
+                let (w, _, _) = self.evaluate_cell(ctx, &c, open);
                 let g: f64 = (0..NF).filter(|&f| open[f]).map(|f| (v[f] - w[f]) / v[f].abs().max(1e-12)).filter(|x| x.is_finite()).sum();
                 (g, d)
             })
@@ -642,7 +672,7 @@ impl<'m> Verifier<'m> {
     /// One interval-arithmetic evaluation of the families over a cell.
     /// Families not in `need` come back as `−∞`.
     /// Also returns the acceleration bound `a` of the cell (if computed).
-    fn evaluate_cell(&self, ctx: &PlanCtx<'_>, cell: &Cell, need: [bool; NF]) -> ([f64; NF], Option<f64>) {
+    fn evaluate_cell(&self, ctx: &PlanCtx<'_>, cell: &Cell, need: [bool; NF]) -> ([f64; NF], Option<f64>, Option<Vec<f64>>) {
         let m = self.model;
         let tb = &ctx.tb;
         let mut out = [f64::NEG_INFINITY; NF];
@@ -661,8 +691,9 @@ impl<'m> Verifier<'m> {
             out[COLL] = self.collision_value(&q, ctx.obstacles);
         }
         if !(need[SEP] || need[SLIP] || need[TIP] || need[TORQ]) {
-            return (out, None);
+            return (out, None, None);
         }
+        let mut split_scores = None;
         // Auxiliary signals: q̇_a = q̇_d + K_r e, q̈_a = q̈_d + K_r ė.
         // With the same normalised errors, so q̇_a stays correlated with q.
         let kr = Interval::point(tb.gains.k_r);
@@ -691,13 +722,21 @@ impl<'m> Verifier<'m> {
             }
         } else if let Some(dev) = dev {
             let qdd: Vec<Interval> = d.qdd.iter().zip(&dev).map(|(&x, &e)| x + e).collect();
-            let (f, mo) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
-            let (fx, fy, fz) = (f.0[0], f.0[1], f.0[2]);
-            let mu2 = Interval::point(ctx.mu).sqr();
-            let r2 = Interval::point(ctx.rho).sqr();
-            out[SEP] = (Interval::point(ctx.margin) - fz).hi();
-            out[SLIP] = (fx.sqr() + fy.sqr() - mu2 * fz.sqr()).hi();
-            out[TIP] = (mo.0[0].sqr() + mo.0[1].sqr() - r2 * fz.sqr()).hi();
+            let ([sep, slip, tip], scores) = self.contact_bounds_scored((ctx.mu, ctx.rho, ctx.margin), &q, &qd, &qdd, self.opts.mean_value);
+            out[SEP] = sep;
+            out[SLIP] = slip;
+            out[TIP] = tip;
+            // Per cell dimension (x_p, x_v, x_a blocks): the open contact
+            // families' terms of that variable, relative to their bounds.
+            split_scores = scores.map(|sc| {
+                let n = m.dof();
+                (0..3 * n)
+                    .map(|d| {
+                        let var = 3 * (d % n) + d / n;
+                        [SEP, SLIP, TIP].iter().zip(&sc).filter(|(f, _)| need[**f]).map(|(f, s)| s[var] / out[*f].abs().max(1e-12)).filter(|x| x.is_finite()).sum()
+                    })
+                    .collect()
+            });
         } else if need[SEP] || need[SLIP] || need[TIP] {
             out[SEP] = f64::INFINITY;
             out[SLIP] = f64::INFINITY;
@@ -708,7 +747,129 @@ impl<'m> Verifier<'m> {
                 *x = f64::INFINITY;
             }
         }
-        (out, a.is_finite().then_some(a))
+        (out, a.is_finite().then_some(a), split_scores)
+    }
+
+    /// Upper bounds of separation `m − f_z`, slip `f_x² + f_y² − μ² f_z²` and
+    /// tip `n_x² + n_y² − ρ² f_z²` (`contact = (μ, ρ, m)`) over every state
+    /// with `q ∈ Q`, `q̇ ∈ Q̇`, `q̈ ∈ Q̈` and every parameter in the model's
+    /// box: what the verifier uses per cell (public for tests and diagnostics).
+    ///
+    /// Plain (`mean_value = false`): the contact values of the interval
+    /// wrench over the box. Otherwise also the smaller of two first-order
+    /// forms (proof: `proofs/certificate_verifier.md`, *Mean-value form*):
+    ///
+    /// - the wrench is affine in `q̈`: `w = w⁰(q, q̇) + A(q) y` with
+    ///   `y = q̈ − c` (`c` the centre of `Q̈`), `w⁰ = w(q, q̇, c)`, `A = ∂w/∂q̈`;
+    ///   so `h(w) = h(w⁰) + 2 w⁰ᵀ D A y + yᵀ Aᵀ D A y` exactly (`D` the
+    ///   diagonal of the quadratic form `h`), bounded with the products
+    ///   `y_j y_k` kept per pair;
+    /// - `h(w⁰)` over `Q × Q̇` by the mean-value form about the box's float
+    ///   midpoint `m`: `h(m) + Σ_i ∂h/∂u_i(U) (U_i − m_i)`, with `h(m)` an
+    ///   interval evaluation at the thin point (parameters stay an interval)
+    ///   and the derivative enclosures from the [`IntervalDuals`] algebra.
+    ///
+    /// # Panics
+    /// If the model has no object or a joint vector's length is not `dof`.
+    pub fn contact_bounds(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], mean_value: bool) -> [f64; 3] {
+        self.contact_bounds_scored(contact, q, qd, qdd, mean_value).0
+    }
+
+    /// [`Verifier::contact_bounds`] and, for the mean-value form, per family
+    /// and variable `3j + k` the size of that variable's terms in the bound
+    /// (a bisection heuristic only).
+    fn contact_bounds_scored(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], mean_value: bool) -> ([f64; 3], Option<[Vec<f64>; 3]>) {
+        let m = self.model;
+        let n = m.dof();
+        let (mu, rho, margin) = contact;
+        let mu2 = Interval::point(mu).sqr();
+        let r2 = Interval::point(rho).sqr();
+        let margin = Interval::point(margin);
+        let plain = |f: &[Interval; 3], mo: &[Interval; 3]| -> [f64; 3] {
+            let (fx, fy, fz) = (f[0], f[1], f[2]);
+            [(margin - fz).hi(), (fx.sqr() + fy.sqr() - mu2 * fz.sqr()).hi(), (mo[0].sqr() + mo[1].sqr() - r2 * fz.sqr()).hi()]
+        };
+        let (f_box, mo_box) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q, qd, qd_aux: None, qdd, gravity: true });
+        let mut best = plain(&f_box.0, &mo_box.0);
+        let bounded = q.iter().chain(qd).chain(qdd).all(|x| x.is_bounded());
+        if !mean_value || 3 * n > MAX_VARS || !bounded {
+            return (best, None);
+        }
+        // Variables u: joint j's q, q̇, q̈ are 3j, 3j + 1, 3j + 2. The dual
+        // evaluation runs over Q × Q̇ × {c}; its q̈-partials are A(q) over Q.
+        let c: Vec<f64> = qdd.iter().map(|x| x.mid()).collect();
+        let y: Vec<Interval> = qdd.iter().zip(&c).map(|(&x, &cj)| x - Interval::point(cj)).collect();
+        let mids: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { c[i / 3] } else { [q, qd][i % 3][i / 3].mid() }).collect();
+        let offsets: Vec<Interval> = (0..3 * n).map(|i| if i % 3 == 2 { Interval::ZERO } else { [q, qd][i % 3][i / 3] - Interval::point(mids[i]) }).collect();
+        let seed = |k: usize| -> Vec<IDual> {
+            (0..n).map(|j| IDual::var(if k == 2 { Interval::point(c[j]) } else { [q, qd][k][j] }, 3 * j + k)).collect()
+        };
+        let (dq, dqd, dqdd) = (seed(0), seed(1), seed(2));
+        let (df, dmo) = object_wrench(&IntervalDuals, m, &self.params_box_dual, &RneaInput { q: &dq, qd: &dqd, qd_aux: None, qdd: &dqdd, gravity: true });
+        let point = |k: usize| -> Vec<Interval> { (0..n).map(|j| Interval::point(mids[3 * j + k])).collect() };
+        let (pq, pqd, pqdd) = (point(0), point(1), point(2));
+        let (pf, pmo) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q: &pq, qd: &pqd, qd_aux: None, qdd: &pqdd, gravity: true });
+        // Σ_i g_i (U_i − m_i) over the state variables (q̈ offsets are 0).
+        let spread = |grad: &dyn Fn(usize) -> Interval| -> Interval {
+            (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + grad(i) * offsets[i])
+        };
+        // w⁰ over Q × Q̇: (w(m) + J(U)(U − m)) ∩ w⁰(U), per component
+        // (fx, fy, fz, nx, ny, nz).
+        let duals: [&IDual; 6] = [&df[0], &df[1], &df[2], &dmo[0], &dmo[1], &dmo[2]];
+        let at_m: [Interval; 6] = [pf.0[0], pf.0[1], pf.0[2], pmo.0[0], pmo.0[1], pmo.0[2]];
+        let w0: [Interval; 6] = std::array::from_fn(|k| {
+            let v = duals[k].value();
+            (at_m[k] + spread(&|i| duals[k].partial(i))).intersection(v).unwrap_or(v)
+        });
+        let two = Interval::point(2.0);
+        // One quadratic value a² + b² − κ c² (components a, b, c of the
+        // wrench): its bound over the whole box.
+        let quadratic = |ia: usize, ib: usize, kappa: Interval, ic: usize| -> (f64, Vec<f64>) {
+            let h_m = at_m[ia].sqr() + at_m[ib].sqr() - kappa * at_m[ic].sqr();
+            // h(w⁰) over Q × Q̇: the plain form of the tightened w⁰, the
+            // mean-value form with ∇h = 2a∇a + 2b∇b − 2κc∇c (a, b, c over
+            // the box), and the same expanded about m (δ = w⁰ − w(m)):
+            // h(m) + Σ (2a(m)∂a + 2b(m)∂b − 2κc(m)∂c)(U − m) + δ_a² + δ_b² − κδ_c².
+            let plain0 = w0[ia].sqr() + w0[ib].sqr() - kappa * w0[ic].sqr();
+            let grad = |wa: Interval, wb: Interval, wc: Interval, i: usize| two * (wa * duals[ia].partial(i) + wb * duals[ib].partial(i) - kappa * (wc * duals[ic].partial(i)));
+            let mvf = h_m + spread(&|i| grad(w0[ia], w0[ib], w0[ic], i));
+            let delta = |k: usize| {
+                let d = w0[k] - at_m[k];
+                d.intersection(spread(&|i| duals[k].partial(i))).unwrap_or(d)
+            };
+            let expanded = h_m + spread(&|i| grad(at_m[ia], at_m[ib], at_m[ic], i)) + delta(ia).sqr() + delta(ib).sqr() - kappa * delta(ic).sqr();
+            let h0 = plain0.hi().min(mvf.hi()).min(expanded.hi());
+            // The q̈ part: Σ_j L_j y_j + Σ_j M_jj y_j² + Σ_{j<k} 2 M_jk y_j y_k,
+            // L_j = 2(a⁰ A_aj + b⁰ A_bj − κ c⁰ A_cj), M_jk = A_aj A_ak + A_bj A_bk − κ A_cj A_ck.
+            let a_col = |k: usize, j: usize| duals[k].partial(3 * j + 2);
+            let mut acc = Interval::ZERO;
+            let mut score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { 0.0 } else { (grad(w0[ia], w0[ib], w0[ic], i) * offsets[i]).mag() }).collect();
+            for j in 0..n {
+                let l = two * (w0[ia] * a_col(ia, j) + w0[ib] * a_col(ib, j) - kappa * (w0[ic] * a_col(ic, j)));
+                acc = acc + l * y[j];
+                score[3 * j + 2] += (l * y[j]).mag();
+                for k in j..n {
+                    let mjk = a_col(ia, j) * a_col(ia, k) + a_col(ib, j) * a_col(ib, k) - kappa * (a_col(ic, j) * a_col(ic, k));
+                    let t = if k == j { mjk * y[j].sqr() } else { two * mjk * (y[j] * y[k]) };
+                    acc = acc + t;
+                    score[3 * j + 2] += 0.5 * t.mag();
+                    score[3 * k + 2] += 0.5 * t.mag();
+                }
+            }
+            (add_up(h0, acc.hi()), score)
+        };
+        let sep = {
+            let fz = w0[2] + (0..n).fold(Interval::ZERO, |acc, j| acc + duals[2].partial(3 * j + 2) * y[j]);
+            (margin - fz).hi()
+        };
+        let sep_score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { (duals[2].partial(i) * y[i / 3]).mag() } else { (duals[2].partial(i) * offsets[i]).mag() }).collect();
+        let ((slip, slip_score), (tip, tip_score)) = (quadratic(0, 1, mu2, 2), quadratic(3, 4, r2, 2));
+        for (b, x) in best.iter_mut().zip([sep, slip, tip]) {
+            if !x.is_nan() {
+                *b = b.min(x);
+            }
+        }
+        (best, Some([sep_score, slip_score, tip_score]))
     }
 
     /// `−min over (box, obstacle) of max over axes of the separation's lower

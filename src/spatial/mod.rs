@@ -1,13 +1,16 @@
 //! Layer 3: small 3-vector / 3×3-matrix helpers on floats, and the
-//! [`Algebra`] trait that floats, intervals and polynomial zonotopes implement,
-//! so that every dynamics algorithm is written once.
+//! [`Algebra`] trait that floats, intervals, interval duals (value and
+//! partial-derivative enclosures) and polynomial zonotopes implement, so that
+//! every dynamics algorithm is written once.
 
 mod float;
 mod interval_algebra;
+pub mod interval_dual;
 mod pz_algebra;
 
 pub use float::{mat_mul, mat_t, mat_vec, mat_t_vec, rot_axis_angle, rpy_to_matrix, Float, Mat3, Vec3, IDENTITY};
 pub use interval_algebra::Intervals;
+pub use interval_dual::{IDual, IntervalDuals};
 pub use pz_algebra::Pzs;
 
 use crate::interval::{IMat3, IVec3, Interval};
