@@ -718,8 +718,42 @@ fn verify_dual_wrench_encloses_values_and_derivatives() {
             }
         }
     }
-    eprintln!("verify dual wrench: {values} values and {partials} partial derivatives checked");
-    assert!(values >= 40 * 8 * 6 && partials >= 500, "too few samples: {values} values, {partials} partials");
+    // The verifier relies on the wrench being affine in q̈: its q̈-partials,
+    // enclosed with q̈ held at the box centre, contain the quotient between
+    // any two accelerations of the box (not only nearby ones).
+    let mut affine = 0usize;
+    for case in 0..20 {
+        let [q, qd, qdd] = random_box(&mut r, &q0, &tb, 4.0);
+        let c: Vec<f64> = qdd.iter().map(|x| x.mid()).collect();
+        let dq: Vec<IDual> = q.iter().enumerate().map(|(j, &x)| IDual::var(x, 3 * j)).collect();
+        let dqd: Vec<IDual> = qd.iter().enumerate().map(|(j, &x)| IDual::var(x, 3 * j + 1)).collect();
+        let dqdd: Vec<IDual> = c.iter().enumerate().map(|(j, &x)| IDual::var(waitr::interval::Interval::point(x), 3 * j + 2)).collect();
+        let (f, mo) = object_wrench(&IntervalDuals, &model, &pbox, &RneaInput { q: &dq, qd: &dqd, qd_aux: None, qdd: &dqdd, gravity: true });
+        let w: Vec<&IDual> = f.iter().chain(mo.iter()).collect();
+        let truth = Model::params_from(&Float, &common::sample_true(&model, &mut r, false));
+        let (xq, xqd) = (point_in(&mut r, &q), point_in(&mut r, &qd));
+        let j = case % 7;
+        let (a1, a2) = (qdd[j].lo(), qdd[j].hi());
+        if a2 - a1 < 1e-3 {
+            continue;
+        }
+        let eval = |aj: f64| -> [f64; 6] {
+            let mut x = c.clone();
+            x[j] = aj;
+            let (f, mo) = object_wrench(&Float, &model, &truth, &RneaInput { q: &xq, qd: &xqd, qd_aux: None, qdd: &x, gravity: true });
+            [f[0], f[1], f[2], mo[0], mo[1], mo[2]]
+        };
+        let (u, v) = (eval(a2), eval(a1));
+        for k in 0..6 {
+            let fd = (u[k] - v[k]) / (a2 - a1);
+            let p = w[k].partial(3 * j + 2);
+            let tol = 1e-9 * (1.0 + u[k].abs() + v[k].abs()) / (a2 - a1);
+            assert!(p.lo() - tol <= fd && fd <= p.hi() + tol, "case {case}: ∂w{k}/∂q̈{j} = {p} misses the quotient {fd} across the box");
+            affine += 1;
+        }
+    }
+    eprintln!("verify dual wrench: {values} values, {partials} partial derivatives, {affine} acceleration quotients checked");
+    assert!(values >= 40 * 8 * 6 && partials >= 500 && affine >= 60, "too few samples: {values} values, {partials} partials, {affine} quotients");
 }
 
 #[test]
