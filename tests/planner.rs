@@ -6,11 +6,10 @@
 use waitr::certificate::Certificate;
 use waitr::constraints::BoxObstacle;
 use waitr::control::{Gains, TrackingBounds};
-use waitr::dynamics::{eigen_bounds_cached, frame_poses, object_wrench, EigenBoundOptions, RneaInput};
+use waitr::dynamics::{eigen_bounds_cached, frame_poses, EigenBoundOptions};
 use waitr::model::{builtin, Model};
 use waitr::planner::hlp::StraightLine;
 use waitr::planner::*;
-use waitr::spatial::Float;
 use waitr::trajectory::DesiredState;
 
 fn bounds(model: &Model) -> TrackingBounds {
@@ -18,32 +17,10 @@ fn bounds(model: &Model) -> TrackingBounds {
     TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).unwrap()
 }
 
-fn tilt(model: &Model, q: &[f64]) -> f64 {
-    let p = model.nominal_params(&Float);
-    let z = vec![0.0; 7];
-    let (f, _) = object_wrench(&Float, model, &p, &RneaInput { q, qd: &z, qd_aux: None, qdd: &z, gravity: true });
-    (f[0] * f[0] + f[1] * f[1]).sqrt() / f[2].max(1e-9)
-}
-
-/// Level the tray by coordinate descent on the wrist joints 5 and 6.
+/// Level the tray with the wrist joints 5 and 6 (the solver the worlds use).
 fn level(model: &Model, mut q: Vec<f64>) -> Vec<f64> {
-    let mut step = 0.2;
-    while step > 1e-7 {
-        let mut improved = false;
-        for j in [4usize, 5] {
-            for s in [-step, step] {
-                let mut c = q.clone();
-                c[j] += s;
-                if tilt(model, &c) < tilt(model, &q) {
-                    q = c;
-                    improved = true;
-                }
-            }
-        }
-        if !improved {
-            step /= 2.0;
-        }
-    }
+    let ranges = waitr::planner::hlp::level::joint_ranges(model, 0.0);
+    assert!(waitr::planner::hlp::level::level_wrist(model, &mut q, &ranges), "cannot level the tray at {q:?}");
     q
 }
 
