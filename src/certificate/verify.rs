@@ -817,9 +817,11 @@ impl<'m> Verifier<'m> {
         // (fx, fy, fz, nx, ny, nz).
         let duals: [&IDual; 6] = [&df[0], &df[1], &df[2], &dmo[0], &dmo[1], &dmo[2]];
         let at_m: [Interval; 6] = [pf.0[0], pf.0[1], pf.0[2], pmo.0[0], pmo.0[1], pmo.0[2]];
+        // J(U)(U − m) per component: used for w⁰ and again for δ below.
+        let first_order: [Interval; 6] = std::array::from_fn(|k| spread(&|i| duals[k].partial(i)));
         let w0: [Interval; 6] = std::array::from_fn(|k| {
             let v = duals[k].value();
-            (at_m[k] + spread(&|i| duals[k].partial(i))).intersection(v).unwrap_or(v)
+            (at_m[k] + first_order[k]).intersection(v).unwrap_or(v)
         });
         let two = Interval::point(2.0);
         // One quadratic value a² + b² − κ c² (components a, b, c of the
@@ -832,10 +834,13 @@ impl<'m> Verifier<'m> {
             // h(m) + Σ (2a(m)∂a + 2b(m)∂b − 2κc(m)∂c)(U − m) + δ_a² + δ_b² − κδ_c².
             let plain0 = w0[ia].sqr() + w0[ib].sqr() - kappa * w0[ic].sqr();
             let grad = |wa: Interval, wb: Interval, wc: Interval, i: usize| two * (wa * duals[ia].partial(i) + wb * duals[ib].partial(i) - kappa * (wc * duals[ic].partial(i)));
-            let mvf = h_m + spread(&|i| grad(w0[ia], w0[ib], w0[ic], i));
+            // ∇h(U)_i (U_i − m_i) per state variable (zero for the q̈ ones):
+            // summed for the mean-value form, their sizes steer bisection.
+            let mvf_terms: Vec<Interval> = (0..3 * n).map(|i| if i % 3 == 2 { Interval::ZERO } else { grad(w0[ia], w0[ib], w0[ic], i) * offsets[i] }).collect();
+            let mvf = h_m + (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + mvf_terms[i]);
             let delta = |k: usize| {
                 let d = w0[k] - at_m[k];
-                d.intersection(spread(&|i| duals[k].partial(i))).unwrap_or(d)
+                d.intersection(first_order[k]).unwrap_or(d)
             };
             let expanded = h_m + spread(&|i| grad(at_m[ia], at_m[ib], at_m[ic], i)) + delta(ia).sqr() + delta(ib).sqr() - kappa * delta(ic).sqr();
             let h0 = plain0.hi().min(mvf.hi()).min(expanded.hi());
@@ -843,7 +848,7 @@ impl<'m> Verifier<'m> {
             // L_j = 2(a⁰ A_aj + b⁰ A_bj − κ c⁰ A_cj), M_jk = A_aj A_ak + A_bj A_bk − κ A_cj A_ck.
             let a_col = |k: usize, j: usize| duals[k].partial(3 * j + 2);
             let mut acc = Interval::ZERO;
-            let mut score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { 0.0 } else { (grad(w0[ia], w0[ib], w0[ic], i) * offsets[i]).mag() }).collect();
+            let mut score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { 0.0 } else { mvf_terms[i].mag() }).collect();
             for j in 0..n {
                 let l = two * (w0[ia] * a_col(ia, j) + w0[ib] * a_col(ib, j) - kappa * (w0[ic] * a_col(ic, j)));
                 acc = acc + l * y[j];
