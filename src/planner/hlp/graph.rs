@@ -230,6 +230,9 @@ pub struct GraphPlanner {
     /// search until the robot has moved `lookahead` × 4 away from there.
     failed_at: Option<(Vec<f64>, Vec<f64>)>,
     fallback: StraightLine,
+    /// The level test of nodes and local samples; its first parameter set
+    /// is the nominal one that edges are tested with. Built once.
+    sampler: Arc<LevelSampler>,
     /// How many times a path was computed, and how many found none.
     pub searches: usize,
     pub failed_searches: usize,
@@ -254,6 +257,7 @@ impl GraphPlanner {
         let adjacency = Arc::new(roadmap.adjacency(model));
         let node_free = vec![true; roadmap.nodes.len()];
         let lookahead = roadmap.settings.lookahead;
+        let sampler = Arc::new(LevelSampler::new(model, &roadmap.settings.level));
         GraphPlanner {
             roadmap: Arc::new(roadmap),
             model: Arc::new(model.clone()),
@@ -264,6 +268,7 @@ impl GraphPlanner {
             path: None,
             failed_at: None,
             fallback: StraightLine::new(model, lookahead),
+            sampler,
             searches: 0,
             failed_searches: 0,
         }
@@ -346,8 +351,7 @@ impl GraphPlanner {
     }
 
     fn segment_level(&self, a: &[f64], b: &[f64]) -> bool {
-        let nominal = [self.model.nominal_params(&crate::spatial::Float)];
-        segment_level(&self.model, &nominal, &self.roadmap.settings, a, b)
+        segment_level(&self.model, &self.sampler.params[..1], &self.roadmap.settings, a, b)
     }
 
     /// Shorten a path greedily: from each kept point jump to the farthest
@@ -396,7 +400,7 @@ impl GraphPlanner {
         }
         let key = from.iter().chain(goal).fold(s.seed ^ 0x6c6f_6361_6c00, |h, x| (h ^ x.to_bits()).wrapping_mul(0x100_0000_01b3));
         let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(key);
-        let sampler = LevelSampler::new(&self.model, &s.level);
+        let sampler = &self.sampler;
         let d = joint_diff(&self.model, from, goal);
         let mut out = Vec::with_capacity(s.local_nodes);
         for _ in 0..4 * s.local_nodes {
