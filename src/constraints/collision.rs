@@ -90,6 +90,11 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 }
 
 impl CollisionConstraint {
+    /// Number of facet normals tested.
+    pub fn facet_count(&self) -> usize {
+        self.facets.len()
+    }
+
     /// `max_n (|n·rel| − d_n)` over the facets, with the active facet's
     /// normal signed toward `rel` (floating point, for the optimiser).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
