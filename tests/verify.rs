@@ -828,3 +828,117 @@ fn verify_mean_value_proves_more() {
         assert!(f.sampled.unwrap() <= f.bound.unwrap(), "{name}: sampled {:?} above the bound {:?}", f.sampled, f.bound);
     }
 }
+
+#[test]
+fn verify_error_ball_bounds_sound_and_tighter() {
+    // The tracking errors and the acceleration deviation lie in 2-balls as
+    // well as boxes (proofs/reach_wrench.md (b), (c)). Over random desired
+    // boxes and error boxes (whole, or restricted to a half per joint, as
+    // bisection cells are), the ball-aware contact bounds are never above the
+    // box-only ones and never below a sampled true value: errors drawn on the
+    // spheres (the worst points) and inside the balls, true parameters.
+    use rand::Rng;
+    use waitr::certificate::ErrorBalls;
+    use waitr::interval::Interval;
+    let model = builtin();
+    let v = verifier(&model);
+    let (lo, hi) = eigen(&model);
+    let tb = TrackingBounds::new(Gains::default(), lo, hi).unwrap();
+    let q0 = level_q(&model);
+    let n = q0.len();
+    let contact = (model.contact.mu_s.lo(), model.contact.patch_radius.lo(), 0.01);
+    let (mu, rho, margin) = contact;
+    let mut r = common::rng(31);
+    let (mut samples, mut on_sphere, mut tighter) = (0usize, 0usize, [0usize; 3]);
+    let cases = 48;
+    for case in 0..cases {
+        let iv = |c: f64, rad: f64| Interval::new(c - rad, c + rad).unwrap();
+        let a = tb.gains.k_r * tb.eps_v * r.gen_range(1.0..4.0);
+        let radius = [tb.eps_p, tb.eps_v, a];
+        let desired: [Vec<Interval>; 3] = [
+            q0.iter().map(|&x| iv(x + r.gen_range(-0.3..0.3), r.gen_range(0.0..0.2) * tb.eps_p)).collect(),
+            (0..n).map(|_| iv(r.gen_range(-0.6..0.6), r.gen_range(0.0..0.2) * tb.eps_v)).collect(),
+            (0..n).map(|_| iv(r.gen_range(-1.0..1.0), r.gen_range(0.0..0.2) * a)).collect(),
+        ];
+        // Per joint: sign of the admitted half (0: both).
+        let halves: [Vec<i8>; 3] = std::array::from_fn(|_| (0..n).map(|_| if case % 2 == 0 { 0 } else { r.gen_range(-1..=1) }).collect());
+        let errors: [Vec<Interval>; 3] = std::array::from_fn(|b| {
+            (0..n)
+                .map(|j| match halves[b][j] {
+                    0 => iv(0.0, radius[b]),
+                    1 => Interval::new(0.0, radius[b]).unwrap(),
+                    _ => Interval::new(-radius[b], 0.0).unwrap(),
+                })
+                .collect()
+        });
+        let boxes: [Vec<Interval>; 3] = std::array::from_fn(|b| (0..n).map(|j| desired[b][j] + errors[b][j]).collect());
+        let balls = ErrorBalls { desired: desired.clone(), errors, radius };
+        let old = v.contact_bounds(contact, &boxes[0], &boxes[1], &boxes[2], true);
+        let new = v.contact_bounds_balls(contact, &boxes[0], &boxes[1], &boxes[2], &balls, true);
+        for i in 0..3 {
+            assert!(new[i] <= old[i], "case {case}, family {i}: ball bound {} above the box bound {}", new[i], old[i]);
+            if new[i] < old[i] {
+                tighter[i] += 1;
+            }
+        }
+        for s in 0..24 {
+            let truth = Model::params_from(&Float, &common::sample_true(&model, &mut r, s % 2 == 0));
+            // An error vector in the ball of block b and in its half-box.
+            let mut error = |b: usize| -> Vec<f64> {
+                let g: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0f64)).collect();
+                let norm = g.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+                let scale = if s % 3 == 0 { r.gen_range(0.0..1.0) } else { 1.0 } * radius[b] / norm;
+                (0..n).map(|j| {
+                    let x = g[j] * scale;
+                    match halves[b][j] {
+                        0 => x,
+                        1 => x.abs(),
+                        _ => -x.abs(),
+                    }
+                }).collect()
+            };
+            let e: [Vec<f64>; 3] = [error(0), error(1), error(2)];
+            if s % 3 != 0 {
+                on_sphere += 1;
+            }
+            let x: [Vec<f64>; 3] = std::array::from_fn(|b| {
+                let d = point_in(&mut r, &desired[b]);
+                (0..n).map(|j| d[j] + e[b][j]).collect()
+            });
+            let (f, mo) = object_wrench(&Float, &model, &truth, &RneaInput { q: &x[0], qd: &x[1], qd_aux: None, qdd: &x[2], gravity: true });
+            let vals = [margin - f[2], f[0] * f[0] + f[1] * f[1] - mu * mu * f[2] * f[2], mo[0] * mo[0] + mo[1] * mo[1] - rho * rho * f[2] * f[2]];
+            for i in 0..3 {
+                let tol = 1e-9 * (1.0 + f[2] * f[2]);
+                assert!(vals[i] <= new[i] + tol, "case {case}, family {i}: sampled {} above the ball bound {}", vals[i], new[i]);
+                samples += 1;
+            }
+        }
+    }
+    eprintln!("verify error balls: {samples} samples ({on_sphere} states on the spheres); tighter than the boxes in {tighter:?} of {cases} cases");
+    assert!(samples >= cases * 72 && on_sphere >= cases * 12, "too few samples: {samples}");
+    assert!(tighter[1] >= cases / 2 && tighter[2] >= cases / 2, "tighter only in {tighter:?} of {cases}");
+}
+
+#[test]
+fn verify_error_balls_prove_a_fast_certificate() {
+    // An experiment certificate (waitr-sl, trial 0, iteration 14;
+    // tests/data/verify_fast_certificate.jsonl) whose slip claim the box-only
+    // bounds leave Unknown (own bound > 0) and that the ball-aware bounds
+    // prove; neither refutes it, and the proved bound covers the samples.
+    let model = builtin();
+    let (lo, hi) = eigen(&model);
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/verify_fast_certificate.jsonl")).unwrap();
+    let certs = Certificate::parse_jsonl(&text, "verify_fast_certificate.jsonl").unwrap();
+    let with = Verifier::new(&model, lo, hi, VerifyOptions::default());
+    let without = Verifier::new(&model, lo, hi, VerifyOptions { balls: false, ..VerifyOptions::default() });
+    let (a, b) = (with.verify_all(&certs), without.verify_all(&certs));
+    print_report("error balls", &a[0]);
+    print_report("boxes only", &b[0]);
+    assert_eq!(a[0].verdict, Verdict::Proved, "{:?}", a[0].failure());
+    assert_eq!(b[0].verdict, Verdict::Unknown, "{:?}", b[0].failure());
+    let (sa, sb) = (family(&a[0], "slip"), family(&b[0], "slip"));
+    assert!(sb.bound.unwrap() > 0.0 && sa.bound.unwrap() <= 0.0, "slip bounds {:?} (balls) and {:?} (boxes)", sa.bound, sb.bound);
+    for (name, f) in a[0].families.iter().filter(|(n, f)| f.required && n != "collision") {
+        assert!(f.sampled.unwrap() <= f.bound.unwrap(), "{name}: sampled {:?} above the bound {:?}", f.sampled, f.bound);
+    }
+}

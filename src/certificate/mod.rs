@@ -6,4 +6,4 @@ mod format;
 pub mod verify;
 
 pub use format::{Bound, BoxObstacle, Certificate, ContactRecord, IntervalBounds, SolverRecord, StartState, Timings, TrackingRecord, FAMILIES, FORMAT};
-pub use verify::{CertificateReport, FamilyReport, Verdict, Verifier, VerifyOptions};
+pub use verify::{CertificateReport, FamilyReport, Verdict, Verifier, VerifyOptions, ErrorBalls};

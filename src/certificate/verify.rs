@@ -13,7 +13,9 @@
 //! The contact families are bounded per cell by the smaller of the plain
 //! interval evaluation and a mean-value (first-order) form whose Jacobian
 //! enclosures come from the interval dual algebra through the same RNEA
-//! ([`Verifier::contact_bounds`]).
+//! ([`Verifier::contact_bounds`]); its first-order terms also use the
+//! 2-norm balls that the tracking errors and the acceleration deviation lie
+//! in ([`ErrorBalls`]), as the planner's claims do.
 //!
 //! Per time interval `T_i` and family the answer is
 //! - `Refuted` when a sampled true value (a point of the claim's domain,
@@ -73,11 +75,15 @@ pub struct VerifyOptions {
     /// cell's offsets, from the [`IntervalDuals`] algebra) intersected with
     /// the plain interval evaluation. `false`: the plain evaluation only.
     pub mean_value: bool,
+    /// Use the 2-norm balls of the tracking errors and of the acceleration
+    /// deviation (what the planner's claims cover) besides their boxes in
+    /// the first-order terms ([`Verifier::contact_bounds_balls`]).
+    pub balls: bool,
 }
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { max_depth: 6, time_depth: 0, state_depth: 12, max_cells: 8_000, mean_value: true }
+        VerifyOptions { max_depth: 6, time_depth: 0, state_depth: 12, max_cells: 8_000, mean_value: true, balls: true }
     }
 }
 
@@ -250,6 +256,35 @@ impl Cell {
         }
         Some((a, b))
     }
+}
+
+/// The tracking-error structure of a state set (MATH §5a, Lemma 7 in the
+/// 2-norm): block `b` (`q`, `q̇`, `q̈`) is `desired[b] + e` with `e` in the box
+/// `errors[b]` **and** in the 2-ball of radius `radius[b]`. The proof of
+/// `proofs/reach_wrench.md` (b), (c) gives `‖e‖₂ ≤ ε_p`, `‖ė‖₂ ≤ ε_v` and
+/// `‖q̈ − q̈_d‖₂ ≤ a`; the planner's claims cover exactly these balls.
+#[derive(Clone, Debug)]
+pub struct ErrorBalls {
+    pub desired: [Vec<Interval>; 3],
+    pub errors: [Vec<Interval>; 3],
+    pub radius: [f64; 3],
+}
+
+/// `±r ‖mag g‖₂` (rounded outward): encloses `g·e` for every `g` in the
+/// interval vector and every `‖e‖₂ ≤ r`.
+fn ball_dot(g: &[Interval], r: f64) -> Interval {
+    let m: Vec<f64> = g.iter().map(|x| x.mag()).collect();
+    Interval::centered(0.0, mul_up(r, norm_up(&m)))
+}
+
+/// An upper bound of `λ_max(M)` over the symmetric interval matrix `M`
+/// (Gershgorin: `max_j sup M_jj + Σ_{k≠j} mag M_jk`), at least 0, so that
+/// `δᵀMδ ≤ bound · ‖δ‖₂²` for every `δ`.
+fn lambda_max_up(mjk: &[Vec<Interval>]) -> f64 {
+    let n = mjk.len();
+    (0..n)
+        .map(|j| (0..n).filter(|&k| k != j).fold(mjk[j][j].hi(), |acc, k| add_up(acc, mjk[j][k].mag())))
+        .fold(0.0f64, f64::max)
 }
 
 /// The verifier for one model.
@@ -722,7 +757,14 @@ impl<'m> Verifier<'m> {
             }
         } else if let Some(dev) = dev {
             let qdd: Vec<Interval> = d.qdd.iter().zip(&dev).map(|(&x, &e)| x + e).collect();
-            let ([sep, slip, tip], scores) = self.contact_bounds_scored((ctx.mu, ctx.rho, ctx.margin), &q, &qd, &qdd, self.opts.mean_value);
+            // The errors lie in the cell's boxes and in the 2-balls of radii
+            // ε_p, ε_v (‖x_p‖₂, ‖x_v‖₂ ≤ 1) and a (this cell's own bound).
+            let balls = ErrorBalls {
+                desired: [d.q.clone(), d.qd.clone(), d.qdd.clone()],
+                errors: [cell.xp.iter().map(|&p| ep * p).collect(), cell.xv.iter().map(|&p| ev * p).collect(), dev],
+                radius: [tb.eps_p, tb.eps_v, a],
+            };
+            let ([sep, slip, tip], scores) = self.contact_bounds_scored((ctx.mu, ctx.rho, ctx.margin), &q, &qd, &qdd, Some(&balls).filter(|_| self.opts.balls), self.opts.mean_value);
             out[SEP] = sep;
             out[SLIP] = slip;
             out[TIP] = tip;
@@ -772,13 +814,26 @@ impl<'m> Verifier<'m> {
     /// # Panics
     /// If the model has no object or a joint vector's length is not `dof`.
     pub fn contact_bounds(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], mean_value: bool) -> [f64; 3] {
-        self.contact_bounds_scored(contact, q, qd, qdd, mean_value).0
+        self.contact_bounds_scored(contact, q, qd, qdd, None, mean_value).0
+    }
+
+    /// [`Verifier::contact_bounds`] over the states of the boxes whose errors
+    /// also lie in the 2-balls of `balls` (`q = desired + e` per block, and
+    /// `q`, `q̇`, `q̈` must contain `desired + errors`): every first-order
+    /// term `g·e` is bounded by the smaller of its box form and `r ‖mag g‖₂`
+    /// (proof: `proofs/certificate_verifier.md`, *Error balls*).
+    ///
+    /// # Panics
+    /// As [`Verifier::contact_bounds`], or if a block of `balls` does not
+    /// have `dof` entries.
+    pub fn contact_bounds_balls(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], balls: &ErrorBalls, mean_value: bool) -> [f64; 3] {
+        self.contact_bounds_scored(contact, q, qd, qdd, Some(balls), mean_value).0
     }
 
     /// [`Verifier::contact_bounds`] and, for the mean-value form, per family
     /// and variable `3j + k` the size of that variable's terms in the bound
     /// (a bisection heuristic only).
-    fn contact_bounds_scored(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], mean_value: bool) -> ([f64; 3], Option<[Vec<f64>; 3]>) {
+    fn contact_bounds_scored(&self, contact: (f64, f64, f64), q: &[Interval], qd: &[Interval], qdd: &[Interval], balls: Option<&ErrorBalls>, mean_value: bool) -> ([f64; 3], Option<[Vec<f64>; 3]>) {
         let m = self.model;
         let n = m.dof();
         let (mu, rho, margin) = contact;
@@ -809,9 +864,24 @@ impl<'m> Verifier<'m> {
         let point = |k: usize| -> Vec<Interval> { (0..n).map(|j| Interval::point(mids[3 * j + k])).collect() };
         let (pq, pqd, pqdd) = (point(0), point(1), point(2));
         let (pf, pmo) = object_wrench(&Intervals, m, &self.params_box, &RneaInput { q: &pq, qd: &pqd, qd_aux: None, qdd: &pqdd, gravity: true });
-        // Σ_i g_i (U_i − m_i) over the state variables (q̈ offsets are 0).
+        if let Some(b) = balls {
+            assert!(b.desired.iter().chain(&b.errors).all(|v| v.len() == n), "contact_bounds_balls: every block needs {n} entries");
+        }
+        // Σ_i g_i (U_i − m_i) over the state variables (q̈ offsets are 0);
+        // with error balls also Σ_i g_i (D_i − m_i) + Σ_blocks (g·e), each
+        // block's g·e the intersection of its box form and its ball form.
         let spread = |grad: &dyn Fn(usize) -> Interval| -> Interval {
-            (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + grad(i) * offsets[i])
+            let boxed = (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + grad(i) * offsets[i]);
+            let Some(b) = balls else { return boxed };
+            let mut split = Interval::ZERO;
+            for blk in 0..2 {
+                let g: Vec<Interval> = (0..n).map(|j| grad(3 * j + blk)).collect();
+                let centre = (0..n).fold(Interval::ZERO, |acc, j| acc + g[j] * (b.desired[blk][j] - Interval::point(mids[3 * j + blk])));
+                let e_box = (0..n).fold(Interval::ZERO, |acc, j| acc + g[j] * b.errors[blk][j]);
+                let e = e_box.intersection(ball_dot(&g, b.radius[blk])).unwrap_or(e_box);
+                split = split + centre + e;
+            }
+            boxed.intersection(split).unwrap_or(boxed)
         };
         // w⁰ over Q × Q̇: (w(m) + J(U)(U − m)) ∩ w⁰(U), per component
         // (fx, fy, fz, nx, ny, nz).
@@ -837,7 +907,7 @@ impl<'m> Verifier<'m> {
             // ∇h(U)_i (U_i − m_i) per state variable (zero for the q̈ ones):
             // summed for the mean-value form, their sizes steer bisection.
             let mvf_terms: Vec<Interval> = (0..3 * n).map(|i| if i % 3 == 2 { Interval::ZERO } else { grad(w0[ia], w0[ib], w0[ic], i) * offsets[i] }).collect();
-            let mvf = h_m + (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + mvf_terms[i]);
+            let mvf = h_m + spread(&|i| grad(w0[ia], w0[ib], w0[ic], i));
             let delta = |k: usize| {
                 let d = w0[k] - at_m[k];
                 d.intersection(first_order[k]).unwrap_or(d)
@@ -849,23 +919,67 @@ impl<'m> Verifier<'m> {
             let a_col = |k: usize, j: usize| duals[k].partial(3 * j + 2);
             let mut acc = Interval::ZERO;
             let mut score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { 0.0 } else { mvf_terms[i].mag() }).collect();
+            let l: Vec<Interval> = (0..n).map(|j| two * (w0[ia] * a_col(ia, j) + w0[ib] * a_col(ib, j) - kappa * (w0[ic] * a_col(ic, j)))).collect();
+            let mjk: Vec<Vec<Interval>> = (0..n).map(|j| (0..n).map(|k| a_col(ia, j) * a_col(ia, k) + a_col(ib, j) * a_col(ib, k) - kappa * (a_col(ic, j) * a_col(ic, k))).collect()).collect();
+            // Σ_j L_j z_j + Σ_j M_jj z_j² + Σ_{j<k} 2 M_jk z_j z_k over a box z.
+            let pairwise = |z: &[Interval]| -> Interval {
+                let mut acc = Interval::ZERO;
+                for j in 0..n {
+                    acc = acc + l[j] * z[j];
+                    for k in j..n {
+                        acc = acc + if k == j { mjk[j][j] * z[j].sqr() } else { two * mjk[j][k] * (z[j] * z[k]) };
+                    }
+                }
+                acc
+            };
             for j in 0..n {
-                let l = two * (w0[ia] * a_col(ia, j) + w0[ib] * a_col(ib, j) - kappa * (w0[ic] * a_col(ic, j)));
-                acc = acc + l * y[j];
-                score[3 * j + 2] += (l * y[j]).mag();
+                acc = acc + l[j] * y[j];
+                score[3 * j + 2] += (l[j] * y[j]).mag();
                 for k in j..n {
-                    let mjk = a_col(ia, j) * a_col(ia, k) + a_col(ib, j) * a_col(ib, k) - kappa * (a_col(ic, j) * a_col(ic, k));
-                    let t = if k == j { mjk * y[j].sqr() } else { two * mjk * (y[j] * y[k]) };
+                    let t = if k == j { mjk[j][j] * y[j].sqr() } else { two * mjk[j][k] * (y[j] * y[k]) };
                     acc = acc + t;
                     score[3 * j + 2] += 0.5 * t.mag();
                     score[3 * k + 2] += 0.5 * t.mag();
                 }
             }
-            (add_up(h0, acc.hi()), score)
+            let mut top = acc.hi();
+            if let Some(b) = balls {
+                // y = u + δ, u = q̈_d − c over its box, δ in the error box and
+                // the a-ball: Q(u + δ) = Q(u) + (L + 2Mu)·δ + δᵀMδ.
+                let u: Vec<Interval> = (0..n).map(|j| b.desired[2][j] - Interval::point(c[j])).collect();
+                let lp: Vec<Interval> = (0..n).map(|j| (0..n).fold(l[j], |acc, k| acc + two * mjk[j][k] * u[k])).collect();
+                let lin_box = (0..n).fold(Interval::ZERO, |acc, j| acc + lp[j] * b.errors[2][j]);
+                let lin = lin_box.hi().min(ball_dot(&lp, b.radius[2]).hi());
+                // δᵀMδ over the error box, products kept per pair.
+                let quad_only = {
+                    let mut q2 = Interval::ZERO;
+                    for j in 0..n {
+                        for k in j..n {
+                            let (ej, ek) = (b.errors[2][j], b.errors[2][k]);
+                            q2 = q2 + if k == j { mjk[j][j] * ej.sqr() } else { two * mjk[j][k] * (ej * ek) };
+                        }
+                    }
+                    q2.hi()
+                };
+                let quad = quad_only.min(mul_up(lambda_max_up(&mjk), mul_up(b.radius[2], b.radius[2])));
+                let split = add_up(add_up(pairwise(&u).hi(), lin), quad);
+                top = top.min(split);
+            }
+            (add_up(h0, top), score)
         };
         let sep = {
-            let fz = w0[2] + (0..n).fold(Interval::ZERO, |acc, j| acc + duals[2].partial(3 * j + 2) * y[j]);
-            (margin - fz).hi()
+            let az: Vec<Interval> = (0..n).map(|j| duals[2].partial(3 * j + 2)).collect();
+            let boxed = (0..n).fold(Interval::ZERO, |acc, j| acc + az[j] * y[j]);
+            let lin = match balls {
+                Some(b) => {
+                    let centre = (0..n).fold(Interval::ZERO, |acc, j| acc + az[j] * (b.desired[2][j] - Interval::point(c[j])));
+                    let e_box = (0..n).fold(Interval::ZERO, |acc, j| acc + az[j] * b.errors[2][j]);
+                    let e = e_box.intersection(ball_dot(&az, b.radius[2])).unwrap_or(e_box);
+                    boxed.intersection(centre + e).unwrap_or(boxed)
+                }
+                None => boxed,
+            };
+            (margin - (w0[2] + lin)).hi()
         };
         let sep_score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { (duals[2].partial(i) * y[i / 3]).mag() } else { (duals[2].partial(i) * offsets[i]).mag() }).collect();
         let ((slip, slip_score), (tip, tip_score)) = (quadratic(0, 1, mu2, 2), quadratic(3, 4, r2, 2));
@@ -936,9 +1050,12 @@ impl<'m> Verifier<'m> {
             }
         };
         // Points of the claim's domain: the tracking errors at zero and at
-        // two vertices of the boxes; the acceleration deviation at
-        // K_r ε_v, which every sound acceleration bound a_i exceeds.
-        let a_s = tb.gains.k_r * tb.eps_v;
+        // two points of the spheres ‖e‖₂ = ε_p, ‖ė‖₂ = ε_v (the directions of
+        // two box vertices, scaled by 1/√n: the claim covers the 2-balls, not
+        // the box corners); the acceleration deviation of norm K_r ε_v, which
+        // every sound acceleration bound a_i exceeds.
+        let unit = 1.0 / (n as f64).sqrt();
+        let a_s = tb.gains.k_r * tb.eps_v * unit;
         let patterns: [fn(usize) -> f64; 3] = [|_| 0.0, |_| 1.0, |j| if j % 2 == 0 { 1.0 } else { -1.0 }];
         for frac in [0.0, 0.5, 1.0] {
             let t = (i as f64 + frac) * plan.t_f / nt as f64;
@@ -948,17 +1065,19 @@ impl<'m> Verifier<'m> {
                     if pi == 0 && sign < 0.0 {
                         continue;
                     }
-                    let e: Vec<f64> = (0..n).map(|j| sign * pat(j) * tb.eps_p).collect();
-                    let ed: Vec<f64> = (0..n).map(|j| -sign * pat(j) * tb.eps_v).collect();
+                    let e: Vec<f64> = (0..n).map(|j| sign * pat(j) * tb.eps_p * unit).collect();
+                    let ed: Vec<f64> = (0..n).map(|j| -sign * pat(j) * tb.eps_v * unit).collect();
                     let q: Vec<f64> = (0..n).map(|j| qd_d[j] - e[j]).collect();
                     let qd: Vec<f64> = (0..n).map(|j| qdd_d_v[j] - ed[j]).collect();
                     let qdd: Vec<f64> = (0..n).map(|j| qddd[j] + sign * pat(j) * a_s).collect();
-                    // Joint limits.
+                    // Joint limits: joint j's value depends on its own error
+                    // only, and the axis point ±ε e_j lies on the sphere.
                     for (j, jt) in m.joints.iter().enumerate() {
+                        let (qj, qdj) = (qd_d[j] - sign * pat(j) * tb.eps_p, qdd_d_v[j] + sign * pat(j) * tb.eps_v);
                         if let Some((lo, hi)) = jt.position_limit {
-                            keep(JPOS, (q[j] - hi).max(lo - q[j]), q[j].abs() + lo.abs().max(hi.abs()), t);
+                            keep(JPOS, (qj - hi).max(lo - qj), qj.abs() + lo.abs().max(hi.abs()), t);
                         }
-                        keep(JVEL, qd[j].abs() - jt.velocity_limit, qd[j].abs() + jt.velocity_limit, t);
+                        keep(JVEL, qdj.abs() - jt.velocity_limit, qdj.abs() + jt.velocity_limit, t);
                     }
                     // Input: the nominal torque, pushed outward by the part
                     // of the robust term every input bound allows.
