@@ -221,3 +221,48 @@ fn collision_set_max_agrees_with_individual_constraints() {
         assert!((m - individual).abs() < 1e-12, "{m} vs {individual}");
     }
 }
+
+#[test]
+fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
+    // The optimiser's facet search (four running maxima, then the first facet
+    // attaining the maximum) against the plain first-maximum loop, bit for
+    // bit; and no stored normal repeats another, or its negative, exactly.
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut s = ReachSettings::for_model(&model);
+    s.plan.n_t = 8;
+    s.input = false;
+    let reach = reach_iteration(&model, &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), &s, &tb).unwrap();
+    let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
+    let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + 0.1, c[1] - 0.05, c[2]], [0.03, 0.02, 0.04])).collect();
+    let set = waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
+    let mut r = rng(9);
+    let (mut checked, mut facets) = (0usize, 0usize);
+    for (_, cons) in &set.groups {
+        for c in cons {
+            let normals: Vec<[f64; 3]> = c.facets().map(|(n, _)| n).collect();
+            facets += normals.len();
+            for (i, a) in normals.iter().enumerate() {
+                for b in &normals[..i] {
+                    assert!(a != b && a.map(|x| -x) != *b, "repeated normal {a:?}");
+                }
+            }
+            for _ in 0..5 {
+                let rel: Vec3 = std::array::from_fn(|_| r.gen_range(-0.3..0.3));
+                let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
+                for (n, d) in c.facets() {
+                    let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+                    if dot.abs() - d > best {
+                        best = dot.abs() - d;
+                        dir = n.map(|x| x * dot.signum());
+                    }
+                }
+                let (b, dd) = c.active_facet(&rel);
+                assert!(b == best && dd == dir, "active facet {b} {dd:?} vs {best} {dir:?}");
+                checked += 1;
+            }
+        }
+    }
+    eprintln!("active facet: {checked} points over {facets} facets");
+    assert!(checked >= 100, "too few constraints: {checked}");
+}

@@ -81,8 +81,34 @@ pub struct CollisionConstraint {
     pub interval: usize,
     pub occupancy_center: [crate::constraints::KPoly; 3],
     pub obstacle_center: Vec3,
-    /// Facet normals `n` and `d_n ≥ Σ_l |n·g_l|` (rounded up).
-    pub facets: Vec<(Vec3, f64)>,
+    /// Facet normals `n` and `d_n ≥ Σ_l |n·g_l|` (rounded up), stored by
+    /// coordinate so that the optimiser's facet loop streams them.
+    facets: Facets,
+}
+
+/// Facet normals and offsets, one array per coordinate. A normal equal to an
+/// earlier one, or to its negative, is not stored: its facet inequality is
+/// the same (`|−n·x| = |n·x|`, and `d_{−n} = d_n` since outward rounding is
+/// symmetric), and the first of equal maxima is the active facet either way.
+#[derive(Clone, Debug, Default)]
+struct Facets {
+    nx: Vec<f64>,
+    ny: Vec<f64>,
+    nz: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Facets {
+    fn len(&self) -> usize {
+        self.d.len()
+    }
+
+    /// `|n_i·rel| − d_i` (the same float operations wherever it is used).
+    #[inline]
+    fn excess(&self, i: usize, rel: &Vec3) -> (f64, f64) {
+        let dot = self.nx[i] * rel[0] + self.ny[i] * rel[1] + self.nz[i] * rel[2];
+        (dot.abs() - self.d[i], dot)
+    }
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -95,18 +121,58 @@ impl CollisionConstraint {
         self.facets.len()
     }
 
-    /// `max_n (|n·rel| − d_n)` over the facets, with the active facet's
-    /// normal signed toward `rel` (floating point, for the optimiser).
+    /// The facets as (unit normal, `d_n`).
+    pub fn facets(&self) -> impl Iterator<Item = (Vec3, f64)> + '_ {
+        let f = &self.facets;
+        (0..f.len()).map(move |i| ([f.nx[i], f.ny[i], f.nz[i]], f.d[i]))
+    }
+
+    /// `max_n (|n·rel| − d_n)` over the facets, with the active facet (the
+    /// first that attains the maximum) normal signed toward `rel` (floating
+    /// point, for the optimiser).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
-        let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
-        for (n, d) in &self.facets {
-            let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
-            if dot.abs() - d > best {
-                best = dot.abs() - d;
-                dir = n.map(|x| x * dot.signum());
+        let best = self.max_excess(rel, f64::INFINITY);
+        let f = &self.facets;
+        if best == f64::NEG_INFINITY {
+            return (best, [0.0; 3]);
+        }
+        // The maximum is one of the values, recomputed bit for bit here (the
+        // fallback is unreachable; any facet's normal is a valid direction).
+        let i = (0..f.len()).find(|&i| f.excess(i, rel).0 == best).unwrap_or(0);
+        let dot = f.excess(i, rel).1;
+        (best, [f.nx[i], f.ny[i], f.nz[i]].map(|x| x * dot.signum()))
+    }
+
+    /// `max_n (|n·rel| − d_n)`, or any value `≥ stop` as soon as one facet
+    /// reaches `stop` (then the constraint value `−max` is `≤ −stop`).
+    /// Four independent running maxima, so the loop is not one long chain.
+    #[inline]
+    fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
+        let f = &self.facets;
+        let n = f.len();
+        let mut lanes = [f64::NEG_INFINITY; 4];
+        let mut i = 0;
+        while i + 4 <= n {
+            for (l, lane) in lanes.iter_mut().enumerate() {
+                let v = f.excess(i + l, rel).0;
+                if v > *lane {
+                    *lane = v;
+                }
+            }
+            i += 4;
+            if lanes.iter().any(|&x| x >= stop) {
+                return lanes.iter().fold(f64::NEG_INFINITY, |m, &x| if x > m { x } else { m });
             }
         }
-        (best, dir)
+        let mut best = lanes.iter().fold(f64::NEG_INFINITY, |m, &x| if x > m { x } else { m });
+        while i < n {
+            let v = f.excess(i, rel).0;
+            if v > best {
+                best = v;
+            }
+            i += 1;
+        }
+        best
     }
 
     /// The constraint, or `None` when the occupancy's bounding box over all
@@ -129,7 +195,7 @@ impl CollisionConstraint {
         let mut gens = obstacle.generators();
         gens.extend(occ.generators.iter().copied());
         gens.retain(|g| g.iter().any(|&x| x != 0.0));
-        let mut facets = Vec::new();
+        let mut facets = Facets::default();
         let mut normals: Vec<Vec3> = Vec::new();
         for i in 0..gens.len() {
             for j in i + 1..gens.len() {
@@ -142,13 +208,22 @@ impl CollisionConstraint {
         }
         // Axis directions too (exact for degenerate generator sets).
         normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        let mut seen: std::collections::HashSet<[u64; 3]> = std::collections::HashSet::with_capacity(normals.len());
         for n in normals {
+            // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
+            let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
+            if !seen.insert(n.map(|x| (sign * x + 0.0).to_bits())) {
+                continue;
+            }
             // d_n = Σ |n·g| in interval arithmetic, upper end.
             let d = gens.iter().fold(0.0, |acc, g| {
                 let dot = Interval::point(n[0]) * Interval::point(g[0]) + Interval::point(n[1]) * Interval::point(g[1]) + Interval::point(n[2]) * Interval::point(g[2]);
                 add_up(acc, dot.mag())
             });
-            facets.push((n, d));
+            facets.nx.push(n[0]);
+            facets.ny.push(n[1]);
+            facets.nz.push(n[2]);
+            facets.d.push(d);
         }
         CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets }
     }
@@ -172,9 +247,9 @@ impl CollisionConstraint {
     pub fn sound_upper(&self, k: &[f64]) -> f64 {
         let p: [Interval; 3] = std::array::from_fn(|c| self.occupancy_center[c].eval_interval(k));
         let rel: [Interval; 3] = std::array::from_fn(|c| p[c] - Interval::point(self.obstacle_center[c]));
-        let best = self.facets.iter().fold(f64::NEG_INFINITY, |m, (n, d)| {
+        let best = self.facets().fold(f64::NEG_INFINITY, |m, (n, d)| {
             let dot = Interval::point(n[0]) * rel[0] + Interval::point(n[1]) * rel[1] + Interval::point(n[2]) * rel[2];
-            m.max(crate::interval::round::sub_down(dot.mig(), *d))
+            m.max(crate::interval::round::sub_down(dot.mig(), d))
         });
         -best
     }
@@ -184,9 +259,9 @@ impl CollisionConstraint {
     pub fn proves_free(&self, k: &[f64]) -> bool {
         let p: [Interval; 3] = std::array::from_fn(|c| self.occupancy_center[c].eval_interval(k));
         let rel: [Interval; 3] = std::array::from_fn(|c| p[c] - Interval::point(self.obstacle_center[c]));
-        self.facets.iter().any(|(n, d)| {
+        self.facets().any(|(n, d)| {
             let dot = Interval::point(n[0]) * rel[0] + Interval::point(n[1]) * rel[1] + Interval::point(n[2]) * rel[2];
-            dot.mig() > *d
+            dot.mig() > d
         })
     }
 }
@@ -226,24 +301,28 @@ impl CollisionSet {
     /// The largest `h(k)` over all constraints and its subgradient
     /// (floating point; `< 0` means every swept box misses every obstacle).
     pub fn eval_max(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        let pw = crate::constraints::PowTable::new(k);
         let mut best = f64::NEG_INFINITY;
-        let mut best_dir = ([0.0; 3], 0usize);
+        let mut arg: Option<(usize, usize, Vec3)> = None;
         for (gi, (centre, cons)) in self.groups.iter().enumerate() {
-            let p: Vec3 = std::array::from_fn(|c| centre[c].eval(k));
-            for con in cons {
+            let p: Vec3 = std::array::from_fn(|c| centre[c].eval_pw(&pw));
+            for (ci, con) in cons.iter().enumerate() {
                 let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
-                // h = −max_n (|n·rel| − d): the constraint value of this pair.
-                let (m, arg) = con.active_facet(&rel);
+                // h = −max_n (|n·rel| − d): the constraint value of this pair;
+                // once one facet reaches −best, h ≤ best and the pair cannot win.
+                let m = con.max_excess(&rel, -best);
                 if -m > best {
                     best = -m;
-                    best_dir = (arg, gi);
+                    arg = Some((gi, ci, rel));
                 }
             }
         }
         grad.iter_mut().for_each(|g| *g = 0.0);
-        if let Some((centre, _)) = self.groups.get(best_dir.1) {
+        if let Some((gi, ci, rel)) = arg {
+            let (centre, cons) = &self.groups[gi];
+            let dir = cons[ci].active_facet(&rel).1;
             for c in 0..3 {
-                centre[c].add_grad(k, -best_dir.0[c], grad);
+                centre[c].add_grad_pw(&pw, -dir[c], grad);
             }
         }
         best

@@ -74,6 +74,21 @@ impl PowTable {
     }
 }
 
+/// One term's contribution to `grad` (`scale · ∇(g x^m)`), for terms with
+/// more factors than [`KPoly::add_grad_pw`]'s buffer: the same products in the
+/// same order.
+fn add_term_grad_slow(m: &[(u16, u8)], g: f64, pw: &PowTable, scale: f64, grad: &mut [f64]) {
+    for (d, &(jd, ed)) in m.iter().enumerate() {
+        let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd as usize, ed);
+        for (o, &(jo, eo)) in m.iter().enumerate() {
+            if o != d {
+                f *= pw.pow(jo as usize, eo);
+            }
+        }
+        grad[jd as usize] += f;
+    }
+}
+
 impl KPoly {
     /// The constant polynomial `c`.
     pub fn constant(c: f64) -> Self {
@@ -111,7 +126,20 @@ impl KPoly {
 
     /// Value at the `k` of the power table.
     pub fn eval_pw(&self, pw: &PowTable) -> f64 {
-        self.terms().fold(self.constant, |acc, (m, g)| acc + g * m.iter().map(|&(j, e)| pw.pow(j as usize, e)).product::<f64>())
+        // Plain loops over the flat storage (the same products in the same
+        // order as `Π pow`, so the same floats as the iterator form).
+        let mut acc = self.constant;
+        let mut start = 0usize;
+        for (t, &g) in self.coeffs.iter().enumerate() {
+            let end = self.starts[t + 1] as usize;
+            let mut prod = 1.0;
+            for &(j, e) in &self.factors[start..end] {
+                prod *= pw.pow(j as usize, e);
+            }
+            acc += g * prod;
+            start = end;
+        }
+        acc
     }
 
     /// Value and gradient.
@@ -129,18 +157,28 @@ impl KPoly {
 
     /// `grad += scale · ∇P` at the table's `k`.
     pub fn add_grad_pw(&self, pw: &PowTable, scale: f64, grad: &mut [f64]) {
+        // Each factor's power looked up once per term (not once per partial).
+        let mut pows = [0.0f64; 16];
         for (m, g) in self.terms() {
+            if m.len() > pows.len() {
+                add_term_grad_slow(m, g, pw, scale, grad);
+                continue;
+            }
+            for (o, &(jo, eo)) in m.iter().enumerate() {
+                pows[o] = pw.pow(jo as usize, eo);
+            }
             for (d, &(jd, ed)) in m.iter().enumerate() {
                 let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd as usize, ed);
-                for (o, &(jo, eo)) in m.iter().enumerate() {
+                for (o, &p) in pows[..m.len()].iter().enumerate() {
                     if o != d {
-                        f *= pw.pow(jo as usize, eo);
+                        f *= p;
                     }
                 }
                 grad[jd as usize] += f;
             }
         }
     }
+
 
     /// Enclosure of the value over all of `k ∈ [−1, 1]^n` (`|k^α| ≤ 1`).
     pub fn range(&self) -> Interval {
