@@ -224,9 +224,9 @@ fn collision_set_max_agrees_with_individual_constraints() {
 
 #[test]
 fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
-    // The optimiser's facet search (four running maxima, then the first facet
-    // attaining the maximum) against the plain first-maximum loop, bit for
-    // bit; and no stored normal repeats another, or its negative, exactly.
+    // The optimiser's facet search against the plain first-maximum loop over
+    // the stored facets, bit for bit; and no stored normal repeats another,
+    // or its negative, exactly.
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
     let mut s = ReachSettings::for_model(&model);

@@ -81,34 +81,12 @@ pub struct CollisionConstraint {
     pub interval: usize,
     pub occupancy_center: [crate::constraints::KPoly; 3],
     pub obstacle_center: Vec3,
-    /// Facet normals `n` and `d_n ≥ Σ_l |n·g_l|` (rounded up), stored by
-    /// coordinate so that the optimiser's facet loop streams them.
-    facets: Facets,
-}
-
-/// Facet normals and offsets, one array per coordinate. A normal equal to an
-/// earlier one, or to its negative, is not stored: its facet inequality is
-/// the same (`|−n·x| = |n·x|`, and `d_{−n} = d_n` since outward rounding is
-/// symmetric), and the first of equal maxima is the active facet either way.
-#[derive(Clone, Debug, Default)]
-struct Facets {
-    nx: Vec<f64>,
-    ny: Vec<f64>,
-    nz: Vec<f64>,
-    d: Vec<f64>,
-}
-
-impl Facets {
-    fn len(&self) -> usize {
-        self.d.len()
-    }
-
-    /// `|n_i·rel| − d_i` (the same float operations wherever it is used).
-    #[inline]
-    fn excess(&self, i: usize, rel: &Vec3) -> (f64, f64) {
-        let dot = self.nx[i] * rel[0] + self.ny[i] * rel[1] + self.nz[i] * rel[2];
-        (dot.abs() - self.d[i], dot)
-    }
+    /// Facet normals `n` and `d_n ≥ Σ_l |n·g_l|` (rounded up). A normal
+    /// equal to an earlier one, or to its negative, is not stored: its facet
+    /// inequality is the same (`|−n·x| = |n·x|`, and `d_{−n} = d_n` since
+    /// outward rounding is symmetric), and the first of equal maxima is the
+    /// active facet either way.
+    facets: Vec<(Vec3, f64)>,
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -123,54 +101,36 @@ impl CollisionConstraint {
 
     /// The facets as (unit normal, `d_n`).
     pub fn facets(&self) -> impl Iterator<Item = (Vec3, f64)> + '_ {
-        let f = &self.facets;
-        (0..f.len()).map(move |i| ([f.nx[i], f.ny[i], f.nz[i]], f.d[i]))
+        self.facets.iter().copied()
     }
 
-    /// `max_n (|n·rel| − d_n)` over the facets, with the active facet (the
-    /// first that attains the maximum) normal signed toward `rel` (floating
-    /// point, for the optimiser).
+    /// `max_n (|n·rel| − d_n)` over the facets, with the active facet's
+    /// (the first that attains the maximum) normal signed toward `rel`
+    /// (floating point, for the optimiser).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
-        let best = self.max_excess(rel, f64::INFINITY);
-        let f = &self.facets;
-        if best == f64::NEG_INFINITY {
-            return (best, [0.0; 3]);
+        let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
+        for (n, d) in &self.facets {
+            let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+            if dot.abs() - d > best {
+                best = dot.abs() - d;
+                dir = n.map(|x| x * dot.signum());
+            }
         }
-        // The maximum is one of the values, recomputed bit for bit here (the
-        // fallback is unreachable; any facet's normal is a valid direction).
-        let i = (0..f.len()).find(|&i| f.excess(i, rel).0 == best).unwrap_or(0);
-        let dot = f.excess(i, rel).1;
-        (best, [f.nx[i], f.ny[i], f.nz[i]].map(|x| x * dot.signum()))
+        (best, dir)
     }
 
-    /// `max_n (|n·rel| − d_n)`, or any value `≥ stop` as soon as one facet
+    /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as one facet
     /// reaches `stop` (then the constraint value `−max` is `≤ −stop`).
-    /// Four independent running maxima, so the loop is not one long chain.
-    #[inline]
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
-        let f = &self.facets;
-        let n = f.len();
-        let mut lanes = [f64::NEG_INFINITY; 4];
-        let mut i = 0;
-        while i + 4 <= n {
-            for (l, lane) in lanes.iter_mut().enumerate() {
-                let v = f.excess(i + l, rel).0;
-                if v > *lane {
-                    *lane = v;
-                }
-            }
-            i += 4;
-            if lanes.iter().any(|&x| x >= stop) {
-                return lanes.iter().fold(f64::NEG_INFINITY, |m, &x| if x > m { x } else { m });
-            }
-        }
-        let mut best = lanes.iter().fold(f64::NEG_INFINITY, |m, &x| if x > m { x } else { m });
-        while i < n {
-            let v = f.excess(i, rel).0;
+        let mut best = f64::NEG_INFINITY;
+        for (n, d) in &self.facets {
+            let v = (n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2]).abs() - d;
             if v > best {
                 best = v;
+                if best >= stop {
+                    break;
+                }
             }
-            i += 1;
         }
         best
     }
@@ -195,7 +155,7 @@ impl CollisionConstraint {
         let mut gens = obstacle.generators();
         gens.extend(occ.generators.iter().copied());
         gens.retain(|g| g.iter().any(|&x| x != 0.0));
-        let mut facets = Facets::default();
+        let mut facets = Vec::new();
         let mut normals: Vec<Vec3> = Vec::new();
         for i in 0..gens.len() {
             for j in i + 1..gens.len() {
@@ -220,10 +180,7 @@ impl CollisionConstraint {
                 let dot = Interval::point(n[0]) * Interval::point(g[0]) + Interval::point(n[1]) * Interval::point(g[1]) + Interval::point(n[2]) * Interval::point(g[2]);
                 add_up(acc, dot.mag())
             });
-            facets.nx.push(n[0]);
-            facets.ny.push(n[1]);
-            facets.nz.push(n[2]);
-            facets.d.push(d);
+            facets.push((n, d));
         }
         CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets }
     }
