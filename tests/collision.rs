@@ -200,8 +200,9 @@ fn collision_pruning_and_start_overlap() {
     assert!(!overlaps.iter().any(|(_, i)| *i == 0));
 }
 
-#[test]
-fn collision_set_max_agrees_with_individual_constraints() {
+/// The collision set of an 8-interval rest iteration against one box per
+/// collision box, placed at `offset` from that box's swept centre.
+fn collision_set_beside_the_arm(offset: Vec3, half_extents: Vec3) -> waitr::constraints::CollisionSet {
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
     let mut s = ReachSettings::for_model(&model);
@@ -209,8 +210,13 @@ fn collision_set_max_agrees_with_individual_constraints() {
     s.input = false;
     let reach = reach_iteration(&model, &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), &s, &tb).unwrap();
     let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
-    let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + 0.12, c[1], c[2]], [0.03, 0.03, 0.03])).collect();
-    let set = waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
+    let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + offset[0], c[1] + offset[1], c[2] + offset[2]], half_extents)).collect();
+    waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles)
+}
+
+#[test]
+fn collision_set_max_agrees_with_individual_constraints() {
+    let set = collision_set_beside_the_arm([0.12, 0.0, 0.0], [0.03, 0.03, 0.03]);
     assert!(!set.is_empty());
     let mut r = rng(8);
     for _ in 0..50 {
@@ -227,15 +233,7 @@ fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
     // The optimiser's facet search against the plain first-maximum loop over
     // the stored facets, bit for bit; and no stored normal repeats another,
     // or its negative, exactly.
-    let model = builtin();
-    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
-    let mut s = ReachSettings::for_model(&model);
-    s.plan.n_t = 8;
-    s.input = false;
-    let reach = reach_iteration(&model, &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), &s, &tb).unwrap();
-    let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
-    let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + 0.1, c[1] - 0.05, c[2]], [0.03, 0.02, 0.04])).collect();
-    let set = waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
+    let set = collision_set_beside_the_arm([0.1, -0.05, 0.0], [0.03, 0.02, 0.04]);
     let mut r = rng(9);
     let (mut checked, mut facets) = (0usize, 0usize);
     for (_, cons) in &set.groups {
