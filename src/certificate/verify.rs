@@ -759,12 +759,12 @@ impl<'m> Verifier<'m> {
             let qdd: Vec<Interval> = d.qdd.iter().zip(&dev).map(|(&x, &e)| x + e).collect();
             // The errors lie in the cell's boxes and in the 2-balls of radii
             // ε_p, ε_v (‖x_p‖₂, ‖x_v‖₂ ≤ 1) and a (this cell's own bound).
-            let balls = ErrorBalls {
+            let balls = self.opts.balls.then(|| ErrorBalls {
                 desired: [d.q.clone(), d.qd.clone(), d.qdd.clone()],
                 errors: [cell.xp.iter().map(|&p| ep * p).collect(), cell.xv.iter().map(|&p| ev * p).collect(), dev],
                 radius: [tb.eps_p, tb.eps_v, a],
-            };
-            let ([sep, slip, tip], scores) = self.contact_bounds_scored((ctx.mu, ctx.rho, ctx.margin), &q, &qd, &qdd, Some(&balls).filter(|_| self.opts.balls), self.opts.mean_value);
+            });
+            let ([sep, slip, tip], scores) = self.contact_bounds_scored((ctx.mu, ctx.rho, ctx.margin), &q, &qd, &qdd, balls.as_ref(), self.opts.mean_value);
             out[SEP] = sep;
             out[SLIP] = slip;
             out[TIP] = tip;
@@ -871,11 +871,13 @@ impl<'m> Verifier<'m> {
         // with error balls also Σ_i g_i (D_i − m_i) + Σ_blocks (g·e), each
         // block's g·e the intersection of its box form and its ball form.
         let spread = |grad: &dyn Fn(usize) -> Interval| -> Interval {
-            let boxed = (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + grad(i) * offsets[i]);
+            // Each partial once: the box form and the ball form share them.
+            let gs: Vec<Interval> = (0..3 * n).map(|i| if i % 3 == 2 { Interval::ZERO } else { grad(i) }).collect();
+            let boxed = (0..3 * n).filter(|i| i % 3 != 2).fold(Interval::ZERO, |acc, i| acc + gs[i] * offsets[i]);
             let Some(b) = balls else { return boxed };
             let mut split = Interval::ZERO;
             for blk in 0..2 {
-                let g: Vec<Interval> = (0..n).map(|j| grad(3 * j + blk)).collect();
+                let g: Vec<Interval> = (0..n).map(|j| gs[3 * j + blk]).collect();
                 let centre = (0..n).fold(Interval::ZERO, |acc, j| acc + g[j] * (b.desired[blk][j] - Interval::point(mids[3 * j + blk])));
                 let e_box = (0..n).fold(Interval::ZERO, |acc, j| acc + g[j] * b.errors[blk][j]);
                 let e = e_box.intersection(ball_dot(&g, b.radius[blk])).unwrap_or(e_box);
@@ -921,13 +923,15 @@ impl<'m> Verifier<'m> {
             let mut score: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 2 { 0.0 } else { mvf_terms[i].mag() }).collect();
             let l: Vec<Interval> = (0..n).map(|j| two * (w0[ia] * a_col(ia, j) + w0[ib] * a_col(ib, j) - kappa * (w0[ic] * a_col(ic, j)))).collect();
             let mjk: Vec<Vec<Interval>> = (0..n).map(|j| (0..n).map(|k| a_col(ia, j) * a_col(ia, k) + a_col(ib, j) * a_col(ib, k) - kappa * (a_col(ic, j) * a_col(ic, k))).collect()).collect();
-            // Σ_j L_j z_j + Σ_j M_jj z_j² + Σ_{j<k} 2 M_jk z_j z_k over a box z.
+            // The (j, k) term of Σ_j M_jj z_j² + Σ_{j<k} 2 M_jk z_j z_k over a box z.
+            let pair = |j: usize, k: usize, z: &[Interval]| if k == j { mjk[j][j] * z[j].sqr() } else { two * mjk[j][k] * (z[j] * z[k]) };
+            // Σ_j L_j z_j plus the pairs.
             let pairwise = |z: &[Interval]| -> Interval {
                 let mut acc = Interval::ZERO;
                 for j in 0..n {
                     acc = acc + l[j] * z[j];
                     for k in j..n {
-                        acc = acc + if k == j { mjk[j][j] * z[j].sqr() } else { two * mjk[j][k] * (z[j] * z[k]) };
+                        acc = acc + pair(j, k, z);
                     }
                 }
                 acc
@@ -936,7 +940,7 @@ impl<'m> Verifier<'m> {
                 acc = acc + l[j] * y[j];
                 score[3 * j + 2] += (l[j] * y[j]).mag();
                 for k in j..n {
-                    let t = if k == j { mjk[j][j] * y[j].sqr() } else { two * mjk[j][k] * (y[j] * y[k]) };
+                    let t = pair(j, k, &y);
                     acc = acc + t;
                     score[3 * j + 2] += 0.5 * t.mag();
                     score[3 * k + 2] += 0.5 * t.mag();
@@ -951,16 +955,7 @@ impl<'m> Verifier<'m> {
                 let lin_box = (0..n).fold(Interval::ZERO, |acc, j| acc + lp[j] * b.errors[2][j]);
                 let lin = lin_box.hi().min(ball_dot(&lp, b.radius[2]).hi());
                 // δᵀMδ over the error box, products kept per pair.
-                let quad_only = {
-                    let mut q2 = Interval::ZERO;
-                    for j in 0..n {
-                        for k in j..n {
-                            let (ej, ek) = (b.errors[2][j], b.errors[2][k]);
-                            q2 = q2 + if k == j { mjk[j][j] * ej.sqr() } else { two * mjk[j][k] * (ej * ek) };
-                        }
-                    }
-                    q2.hi()
-                };
+                let quad_only = (0..n).flat_map(|j| (j..n).map(move |k| (j, k))).fold(Interval::ZERO, |acc, (j, k)| acc + pair(j, k, &b.errors[2])).hi();
                 let quad = quad_only.min(mul_up(lambda_max_up(&mjk), mul_up(b.radius[2], b.radius[2])));
                 let split = add_up(add_up(pairwise(&u).hi(), lin), quad);
                 top = top.min(split);

@@ -74,21 +74,6 @@ impl PowTable {
     }
 }
 
-/// One term's contribution to `grad` (`scale · ∇(g x^m)`), for terms with
-/// more factors than [`KPoly::add_grad_pw`]'s buffer: the same products in the
-/// same order.
-fn add_term_grad_slow(m: &[(u16, u8)], g: f64, pw: &PowTable, scale: f64, grad: &mut [f64]) {
-    for (d, &(jd, ed)) in m.iter().enumerate() {
-        let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd as usize, ed);
-        for (o, &(jo, eo)) in m.iter().enumerate() {
-            if o != d {
-                f *= pw.pow(jo as usize, eo);
-            }
-        }
-        grad[jd as usize] += f;
-    }
-}
-
 impl KPoly {
     /// The constant polynomial `c`.
     pub fn constant(c: f64) -> Self {
@@ -157,19 +142,23 @@ impl KPoly {
 
     /// `grad += scale · ∇P` at the table's `k`.
     pub fn add_grad_pw(&self, pw: &PowTable, scale: f64, grad: &mut [f64]) {
-        // Each factor's power looked up once per term (not once per partial).
-        let mut pows = [0.0f64; 16];
+        // Each factor's power looked up once per term (not once per partial);
+        // on the stack unless a term has more than 16 factors.
+        let mut stack = [0.0f64; 16];
+        let mut heap = Vec::new();
         for (m, g) in self.terms() {
-            if m.len() > pows.len() {
-                add_term_grad_slow(m, g, pw, scale, grad);
-                continue;
-            }
+            let pows: &mut [f64] = if m.len() <= stack.len() {
+                &mut stack[..m.len()]
+            } else {
+                heap.resize(m.len(), 0.0);
+                &mut heap[..]
+            };
             for (o, &(jo, eo)) in m.iter().enumerate() {
                 pows[o] = pw.pow(jo as usize, eo);
             }
             for (d, &(jd, ed)) in m.iter().enumerate() {
                 let mut f = scale * g * ed as f64 * pw.pow_minus_one(jd as usize, ed);
-                for (o, &p) in pows[..m.len()].iter().enumerate() {
+                for (o, &p) in pows.iter().enumerate() {
                     if o != d {
                         f *= p;
                     }
@@ -178,7 +167,6 @@ impl KPoly {
             }
         }
     }
-
 
     /// Enclosure of the value over all of `k ∈ [−1, 1]^n` (`|k^α| ≤ 1`).
     pub fn range(&self) -> Interval {
