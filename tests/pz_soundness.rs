@@ -89,6 +89,50 @@ fn pz_product_dot_contains_exact_dot() {
     binary_suite::<3, 3, 1>("pz_product_dot", GenOpts::default(), |a, b| a.dot(b), exact_dot);
 }
 
+/// A factor with no monomials (a point with a remainder) takes the product's
+/// direct path: the result must still contain the exact product, and its
+/// monomials must be exactly those of the other factor, in order, each with
+/// coefficient `fl(B(g_i, c))` (nothing merged, nothing lost), on both sides.
+#[test]
+fn pz_product_with_a_constant_factor_equals_the_general_product() {
+    let tally = Tally::new("pz_product_constant_factor");
+    let structural = std::cell::Cell::new(0usize);
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let p: Pz<3> = random_pz(r, GenOpts::default());
+        let q: Pz<3> = random_pz(r, GenOpts::default());
+        let c = Pz::from_terms(q.center(), &[], q.remainder()).map_err(|e| e.to_string())?;
+        let (left, right) = (p.cross(&c), c.cross(&p));
+        for (out, p_left) in [(&left, true), (&right, false)] {
+            out.check_invariants().map_err(|e| e.to_string())?;
+            let expected: Vec<(Vec<(IndetId, u8)>, [f64; 3])> = (0..p.len())
+                .map(|i| {
+                    let (g, h) = (p.coeff(i), c.center());
+                    let v = if p_left { [g[1] * h[2] - g[2] * h[1], g[2] * h[0] - g[0] * h[2], g[0] * h[1] - g[1] * h[0]] } else { [h[1] * g[2] - h[2] * g[1], h[2] * g[0] - h[0] * g[2], h[0] * g[1] - h[1] * g[0]] };
+                    (p.monomial(i), v)
+                })
+                .filter(|(_, v)| v.iter().any(|&x| x != 0.0))
+                .collect();
+            let got: Vec<(Vec<(IndetId, u8)>, [f64; 3])> = (0..out.len()).map(|i| (out.monomial(i), out.coeff(i))).collect();
+            if got != expected {
+                return Err(format!("constant factor: monomials differ\np = {p:?}\nc = {c:?}\nout = {out:?}"));
+            }
+            structural.set(structural.get() + 1);
+            for _ in 0..POINTS {
+                let x = random_point(r);
+                let vp = eval_point(&p, &x, &random_rem(r, p.remainder()));
+                let vc = eval_point(&c, &x, &random_rem(r, c.remainder()));
+                let v = if p_left { exact_cross(&vp, &vc) } else { exact_cross(&vc, &vp) };
+                if !tally.check(contains_at(out, &x, &v)) {
+                    return Err(format!("constant factor: escape at {x:?}\np = {p:?}\nc = {c:?}\nout = {out:?}"));
+                }
+            }
+        }
+        Ok(())
+    });
+    assert!(structural.get() > 0, "no case compared");
+    tally.finish(MIN);
+}
+
 #[test]
 fn pz_product_square_of_shared_pz() {
     // p·p with both factors at the same point (same remainder point too).

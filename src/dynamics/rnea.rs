@@ -194,9 +194,20 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
 /// If the model has no object, or as [`rnea`].
 #[track_caller]
 pub fn object_wrench<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> (A::V, A::V) {
+    object_wrench_and_rotations(alg, model, params, input).0
+}
+
+/// [`object_wrench`] and the joint rotations `Rot_j(q_j)` it computed on the
+/// way (one per joint), for callers that need the kinematics too.
+///
+/// # Panics
+/// As [`object_wrench`].
+#[track_caller]
+pub fn object_wrench_and_rotations<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> ((A::V, A::V), Vec<A::M>) {
     assert!(model.has_object(), "object_wrench: the model has no object");
-    let Forward { forces, .. } = forward_pass(alg, model, params, input, false);
+    let Forward { forces, rots } = forward_pass(alg, model, params, input, false);
     let (f, nn) = forces.last().and_then(|x| x.as_ref()).expect("object body");
     let c = &params.last().expect("object parameters").com;
-    (f.clone(), alg.v_add(&alg.cross(c, f), nn))
+    let wrench = (f.clone(), alg.v_add(&alg.cross(c, f), nn));
+    (wrench, rots.into_iter().flatten().collect())
 }

@@ -84,50 +84,62 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
     let rq = remap_rows(&q.rows, &q.vars, &vars);
     let (np, nq) = (p.len(), q.len());
 
-    let pairs: usize = match cut {
-        Some(c) => c.iter().sum(),
-        None => np * nq,
-    };
-    let mut acc = MonoAcc::<O>::new(w, pairs + np + nq);
     let mut folded = skipped;
-    // Centre × centre, centre × monomials, monomials × centre.
     let center = Op::apply(&p.center, &q.center);
-    for j in 0..nq {
-        acc.add(&rq[j * w..(j + 1) * w], Op::apply(&p.center, &q.coeffs[j]));
-    }
-    for i in 0..np {
-        acc.add(&rp[i * w..(i + 1) * w], Op::apply(&p.coeffs[i], &q.center));
-    }
-    // Monomials × monomials.
-    if w == 1 {
-        for i in 0..np {
-            let (ri, gi) = (rp[i], &p.coeffs[i]);
-            for j in 0..cut.map_or(nq, |c| c[i]) {
-                let key = ri + rq[j];
-                if key & 0x8080_8080_8080_8080 != 0 {
-                    folded = add_up_n(&folded, &Op::apply_abs_up(&abs(gi), &abs(&q.coeffs[j])));
-                } else {
-                    acc.add1(key, Op::apply(gi, &q.coeffs[j]));
-                }
-            }
+    let (rows, coeffs) = if np == 0 || nq == 0 {
+        // One side is a constant (a point with a remainder): every output
+        // monomial is one monomial of the other side times this centre, the
+        // rows are already distinct and nothing merges, so no hash table.
+        if nq == 0 {
+            (rp.into_owned(), p.coeffs.iter().map(|g| Op::apply(g, &q.center)).collect())
+        } else {
+            (rq.into_owned(), q.coeffs.iter().map(|h| Op::apply(&p.center, h)).collect())
         }
     } else {
-        let mut key = vec![0u64; w];
+        let pairs: usize = match cut {
+            Some(c) => c.iter().sum(),
+            None => np * nq,
+        };
+        let mut acc = MonoAcc::<O>::new(w, pairs + np + nq);
+        // Centre × monomials, monomials × centre.
+        for j in 0..nq {
+            acc.add(&rq[j * w..(j + 1) * w], Op::apply(&p.center, &q.coeffs[j]));
+        }
         for i in 0..np {
-            let ri = &rp[i * w..(i + 1) * w];
-            for j in 0..cut.map_or(nq, |c| c[i]) {
-                let rj = &rq[j * w..(j + 1) * w];
-                for t in 0..w {
-                    key[t] = ri[t] + rj[t];
+            acc.add(&rp[i * w..(i + 1) * w], Op::apply(&p.coeffs[i], &q.center));
+        }
+        // Monomials × monomials.
+        if w == 1 {
+            for i in 0..np {
+                let (ri, gi) = (rp[i], &p.coeffs[i]);
+                for j in 0..cut.map_or(nq, |c| c[i]) {
+                    let key = ri + rq[j];
+                    if key & 0x8080_8080_8080_8080 != 0 {
+                        folded = add_up_n(&folded, &Op::apply_abs_up(&abs(gi), &abs(&q.coeffs[j])));
+                    } else {
+                        acc.add1(key, Op::apply(gi, &q.coeffs[j]));
+                    }
                 }
-                if overflowed(&key) {
-                    folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
-                } else {
-                    acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
+            }
+        } else {
+            let mut key = vec![0u64; w];
+            for i in 0..np {
+                let ri = &rp[i * w..(i + 1) * w];
+                for j in 0..cut.map_or(nq, |c| c[i]) {
+                    let rj = &rq[j * w..(j + 1) * w];
+                    for t in 0..w {
+                        key[t] = ri[t] + rj[t];
+                    }
+                    if overflowed(&key) {
+                        folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
+                    } else {
+                        acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
+                    }
                 }
             }
         }
-    }
+        (acc.rows, acc.coeffs)
+    };
 
     let ap = p.abs_sum_up();
     let aq = q.abs_sum_up();
@@ -144,7 +156,7 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
         let set = add_up(add_up(rr[k], ar[k]), ra[k]);
         add_up(add_up(set, folded[k]), dot_error_up(mags[k], depth, products))
     });
-    Pz::from_parts(vars, center, acc.rows, acc.coeffs, rem).prune()
+    Pz::from_parts(vars, center, rows, coeffs, rem).prune()
 }
 
 impl Pz<1> {

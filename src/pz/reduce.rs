@@ -44,7 +44,7 @@ impl<const N: usize> Pz<N> {
     /// [`Pz::reduce`] taking ownership (no copy when nothing is folded).
     pub fn reduce_into(self, opts: &ReduceOptions) -> Pz<N> {
         match self.fold_mask(opts) {
-            Some(mask) => self.fold(&mask),
+            Some(mask) => self.fold_into(&mask),
             None => self,
         }
     }
@@ -108,20 +108,29 @@ impl<const N: usize> Pz<N> {
     /// If `which.len() != self.len()`.
     #[track_caller]
     pub fn fold(&self, which: &[bool]) -> Pz<N> {
+        self.clone().fold_into(which)
+    }
+
+    /// [`Pz::fold`] in place: the kept monomials move down over the folded
+    /// ones (same arithmetic in the same order, no new buffers).
+    #[track_caller]
+    pub(crate) fn fold_into(mut self, which: &[bool]) -> Pz<N> {
         assert_eq!(which.len(), self.len(), "Pz::fold mask length");
         let w = self.words();
-        let mut rows = Vec::with_capacity(self.rows.len());
-        let mut coeffs = Vec::new();
         let mut center = self.center;
         let mut rem = self.rem;
         let mut shifts = 0usize;
         let mut shift_mag = abs(&self.center);
+        let mut kept = 0usize;
         for i in 0..self.len() {
-            let g = &self.coeffs[i];
+            let g = self.coeffs[i];
             if !which[i] {
-                rows.extend_from_slice(&self.rows[i * w..(i + 1) * w]);
-                coeffs.push(*g);
-            } else if all_even(self.row(i)) {
+                if kept != i {
+                    self.rows.copy_within(i * w..(i + 1) * w, kept * w);
+                    self.coeffs[kept] = g;
+                }
+                kept += 1;
+            } else if all_even(&self.rows[i * w..(i + 1) * w]) {
                 // g·x^α ∈ hull(0, g) = g/2 ± |g|/2.
                 shifts += 1;
                 for k in 0..N {
@@ -142,6 +151,8 @@ impl<const N: usize> Pz<N> {
                 rem[k] = add_up(rem[k], dot_error_up(shift_mag[k], shifts + 1, shifts));
             }
         }
-        Pz::from_parts(self.vars.clone(), center, rows, coeffs, rem)
+        self.rows.truncate(kept * w);
+        self.coeffs.truncate(kept);
+        Pz::from_parts(self.vars, center, self.rows, self.coeffs, rem)
     }
 }

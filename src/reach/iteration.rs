@@ -19,7 +19,7 @@
 //! Proof: `proofs/reach_wrench.md`.
 
 use crate::control::{MismatchBound, TrackingBounds};
-use crate::dynamics::{object_wrench, rnea, RneaInput};
+use crate::dynamics::{object_wrench_and_rotations, rnea, RneaInput};
 use crate::error::{Error, Result};
 use crate::interval::round::{add_up, mul_up, sqrt_up};
 use crate::interval::Interval;
@@ -140,7 +140,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
     let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
     let params = model.interval_params(&alg);
-    let (force, moment) = object_wrench(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+    let ((force, moment), rotations) = object_wrench_and_rotations(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
     // float nominal torque's distance from the exact one the PZ encloses
     // (the controller checks it against the allowance), doubled to cover the
@@ -173,7 +173,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
             }
         }
     };
-    let occupancy = if s.occupancy_generators > 0 { super::occupancy(model, &alg, &q, i, s.occupancy_generators) } else { Vec::new() };
+    let occupancy = if s.occupancy_generators > 0 { super::occupancy(model, &alg, &rotations, i, s.occupancy_generators) } else { Vec::new() };
     IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
 }
 

@@ -104,18 +104,23 @@ fn box_excess(mut gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     gens
 }
 
-/// Occupancy of every collision box over one interval, from its joint-state
-/// enclosures `q` (tracking error included).
-pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, q: &[Pz<1>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
-    use crate::spatial::Algebra;
+/// Occupancy of every collision box over one interval, from the joint
+/// rotations `Rot_j(q_j)` of its joint-state enclosures (tracking error
+/// included), as the PZ-RNEA of the same interval computes them
+/// ([`crate::dynamics::object_wrench_and_rotations`]).
+///
+/// # Panics
+/// If `rotations` does not have one entry per joint.
+#[track_caller]
+pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
     let n = model.dof();
+    assert_eq!(rotations.len(), n, "occupancy: one rotation per joint");
     // Poses of the base and of each body's frame.
     let mut poses: Vec<(String, Pz<3>, Pz<9>)> = vec![(model.base_link.clone(), Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
     for (j, joint) in model.joints.iter().enumerate() {
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
-        let rj = alg.rotation(joint.axis, &q[j], j);
-        r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rj);
+        r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rotations[j]);
         if let Some(o) = &alg.reduce {
             p = p.reduce(o);
             r = r.reduce(o);
