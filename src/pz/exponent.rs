@@ -80,6 +80,14 @@ pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) 
     let pos: Vec<usize> = from.iter().map(|v| to.binary_search(v).expect("`to` must contain `from`")).collect();
     let n = if wf == 0 { 0 } else { rows.len() / wf };
     let mut out = vec![0u64; n * wt];
+    if pos.iter().enumerate().all(|(l, &p)| p == l) {
+        // `to` only appends indeterminates after those of `from`: each row
+        // keeps its words, padded with zero words.
+        for m in 0..n {
+            out[m * wt..m * wt + wf].copy_from_slice(&rows[m * wf..(m + 1) * wf]);
+        }
+        return std::borrow::Cow::Owned(out);
+    }
     for m in 0..n {
         let src = &rows[m * wf..(m + 1) * wf];
         let dst = &mut out[m * wt..(m + 1) * wt];

@@ -56,9 +56,11 @@ impl<const N: usize> Pz<N> {
         let check_degree = opts.max_degree < super::MAX_DEGREE;
         let mut fold = vec![false; n];
         let mut kept = 0usize;
+        // Each coefficient's squared norm, computed once for both tests.
+        let norms: Vec<f64> = self.coeffs.iter().map(norm_sq).collect();
         for i in 0..n {
             let too_high = check_degree && (0..self.vars.len()).any(|l| lane(self.row(i), l) > opts.max_degree);
-            if too_high || norm_sq(&self.coeffs[i]) < opts.threshold * opts.threshold {
+            if too_high || norms[i] < opts.threshold * opts.threshold {
                 fold[i] = true;
             } else {
                 kept += 1;
@@ -77,7 +79,7 @@ impl<const N: usize> Pz<N> {
                     tr_mask[l / super::exponent::LANES] |= m;
                 }
             }
-            let mut candidates: Vec<(u8, f64, usize)> = Vec::with_capacity(kept);
+            let mut candidates: Vec<(u8, f64, u32)> = Vec::with_capacity(kept);
             for i in 0..n {
                 if fold[i] {
                     continue;
@@ -89,14 +91,14 @@ impl<const N: usize> Pz<N> {
                 let tracking_linear = row.iter().map(|r| r.count_ones()).sum::<u32>() == 1
                     && row.iter().zip(&tr_mask).all(|(r, m)| r & !m == 0)
                     && row.iter().all(|r| *r == 0 || r.trailing_zeros() % 8 == 0);
-                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norm_sq(&self.coeffs[i]), i));
+                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norms[i], i as u32));
             }
             // Lowest tier first, then smallest norm first: partition so the
             // first `kept − cap` entries are the ones to fold.
             let nfold = kept - opts.max_monomials;
             candidates.select_nth_unstable_by(nfold - 1, |a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
             for &(_, _, i) in &candidates[..nfold] {
-                fold[i] = true;
+                fold[i as usize] = true;
             }
         }
         fold.iter().any(|&f| f).then_some(fold)
