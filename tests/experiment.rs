@@ -54,6 +54,8 @@ fn experiment_is_deterministic_and_shards_merge_into_one_run() {
         }
         let table = std::fs::read_to_string(d.join("table.md")).unwrap();
         assert!(table.contains("| WAITR + SL-HLP | 2 |") && table.contains("44 / 56 / 0"), "{table}");
+        // The whole run (or both shards together) ran all four trials.
+        assert!(table.contains("4 trials in all") && table.contains("ran 4 of them") && !table.contains("kept from earlier"), "{table}");
         // Every trial has its certificates and summary.
         for method in ["waitr-sl", "armour-sl"] {
             for t in 0..2 {
@@ -85,6 +87,14 @@ fn experiment_resumes_from_what_an_interrupted_run_wrote() {
     let stamp = std::fs::metadata(&kept).unwrap().modified().unwrap();
     run_ok(&mut experiment(&d, &["--resume"]));
     assert_eq!(outcomes(&d), before);
+    // The table says that this invocation ran one trial and kept three, and
+    // the trials' own times still cover all four.
+    let table = std::fs::read_to_string(d.join("table.md")).unwrap();
+    assert!(table.contains("ran 1 of them") && table.contains("the other 3 were kept"), "{table}");
+    let results: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("results.json")).unwrap()).unwrap();
+    assert_eq!(results["jobs_run"], 1);
+    let rows = results["trials"].as_array().unwrap();
+    assert!(rows.len() == 4 && rows.iter().all(|t| t["wall_time"].as_f64().is_some_and(|w| w > 0.0)), "{rows:?}");
     assert_eq!(std::fs::metadata(&kept).unwrap().modified().unwrap(), stamp, "finished trials are not rerun");
     assert!(lost.join("summary.json").is_file());
     let _ = std::fs::remove_dir_all(d);

@@ -147,7 +147,7 @@ pub fn run_merge(a: &MergeArgs) -> ExitCode {
     let run = || -> crate::Result<crate::experiment::Results> {
         let mut all = Vec::new();
         let mut seed = None;
-        let mut wall = 0.0;
+        let (mut wall, mut jobs_run) = (0.0, 0);
         let mut graph = None;
         for d in &a.dirs {
             let text = std::fs::read_to_string(d.join("results.json")).map_err(|e| crate::Error::input(format!("{}: cannot read results.json: {e}", d.display())))?;
@@ -156,6 +156,7 @@ pub fn run_merge(a: &MergeArgs) -> ExitCode {
                 return Err(crate::Error::input(format!("{}: seed {} differs from the other shards' {}", d.display(), r.seed, seed.unwrap())));
             }
             wall += r.wall_time;
+            jobs_run += r.jobs_run;
             graph = graph.or(r.graph);
             for s in read_summaries(d)? {
                 if all.iter().any(|o: &crate::experiment::TrialSummary| o.method == s.method && o.trial == s.trial) {
@@ -168,7 +169,7 @@ pub fn run_merge(a: &MergeArgs) -> ExitCode {
             }
         }
         all.sort_by(|x, y| (x.method.as_str(), x.trial).cmp(&(y.method.as_str(), y.trial)));
-        let results = summarise(&all, seed.unwrap_or(0), wall, graph);
+        let results = summarise(&all, seed.unwrap_or(0), wall, jobs_run, graph);
         write_reports(&a.out, &results, &all)?;
         Ok(results)
     };

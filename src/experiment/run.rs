@@ -58,6 +58,10 @@ pub struct TrialRow {
     pub violation: Option<super::trial::Violation>,
     pub iterations: usize,
     pub planning_time: super::trial::TimeStats,
+    /// The trial's own wall-clock time (s); 0 in files written before it
+    /// was recorded.
+    #[serde(default)]
+    pub wall_time: f64,
 }
 
 /// Outcome counts of one method.
@@ -84,10 +88,14 @@ pub struct Results {
     pub seed: u64,
     pub trials: Vec<TrialRow>,
     pub summary: Vec<MethodSummary>,
-    /// Wall-clock time of the run(s) that produced the trials (s), and the
+    /// Wall-clock time (s) of the invocation(s) that wrote this file, and the
     /// roadmap build, if any.
     pub wall_time: f64,
     pub graph: Option<GraphStats>,
+    /// How many of the trials those invocations ran; the others were kept
+    /// from earlier ones (`--resume`). 0 in files written before it was recorded.
+    #[serde(default)]
+    pub jobs_run: usize,
 }
 
 pub const RESULTS_FORMAT: &str = "waitr-results/1";
@@ -133,7 +141,7 @@ pub fn read_summaries(dir: &Path) -> Result<Vec<TrialSummary>> {
 }
 
 /// Counts and statistics from trial summaries, methods in `order` first.
-pub fn summarise(summaries: &[TrialSummary], seed: u64, wall_time: f64, graph: Option<GraphStats>) -> Results {
+pub fn summarise(summaries: &[TrialSummary], seed: u64, wall_time: f64, jobs_run: usize, graph: Option<GraphStats>) -> Results {
     let mut methods: Vec<String> = Vec::new();
     for s in summaries {
         if !methods.contains(&s.method) {
@@ -168,9 +176,9 @@ pub fn summarise(summaries: &[TrialSummary], seed: u64, wall_time: f64, graph: O
         .collect();
     let trials = summaries
         .iter()
-        .map(|s| TrialRow { method: s.method.clone(), trial: s.trial, seed: s.seed, outcome: s.outcome.clone(), violation: s.violation.clone(), iterations: s.iterations, planning_time: s.planning_time })
+        .map(|s| TrialRow { method: s.method.clone(), trial: s.trial, seed: s.seed, outcome: s.outcome.clone(), violation: s.violation.clone(), iterations: s.iterations, planning_time: s.planning_time, wall_time: s.wall_time })
         .collect();
-    Results { format: RESULTS_FORMAT.into(), seed, trials, summary, wall_time, graph }
+    Results { format: RESULTS_FORMAT.into(), seed, trials, summary, wall_time, graph, jobs_run }
 }
 
 /// Write `results.json`, `table.md` and the plots for `summaries`.
@@ -225,7 +233,7 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
         Ok(())
     })?;
     let summaries: Vec<TrialSummary> = read_summaries(&opts.out)?.into_iter().filter(|s| s.trial < opts.trials && s.trial % shards == shard && opts.methods.iter().any(|m| m.name() == s.method)).collect();
-    let results = summarise(&summaries, opts.seed, t0.elapsed().as_secs_f64(), graph.map(|g| g.1));
+    let results = summarise(&summaries, opts.seed, t0.elapsed().as_secs_f64(), todo.len(), graph.map(|g| g.1));
     write_reports(&opts.out, &results, &summaries)?;
     Ok(results)
 }

@@ -20,7 +20,19 @@ fn label(method: &str) -> &str {
 pub fn table_markdown(r: &Results) -> String {
     let mut s = String::new();
     s.push_str("# Table II: outcomes of random trials\n\n");
-    s.push_str(&format!("Seed {}, {} trials in all; wall-clock time {:.0} s.\n\n", r.seed, r.trials.len(), r.wall_time));
+    // A resumed run's own time covers only the trials it ran: say so, and
+    // give the trials' own times, which do not depend on how the run was split.
+    let trial_time = r.trials.iter().fold(0.0, |acc, t| acc + t.wall_time);
+    let kept = r.trials.len().saturating_sub(r.jobs_run);
+    s.push_str(&format!(
+        "Seed {}, {} trials in all. Their own wall-clock times add up to {:.0} s (trials run in parallel, one per core). The invocation(s) that wrote this table ran {} of them in {:.0} s of wall clock{}.\n\n",
+        r.seed,
+        r.trials.len(),
+        trial_time,
+        r.jobs_run,
+        r.wall_time,
+        if kept > 0 { format!("; the other {kept} were kept from earlier invocations (`--resume`)") } else { String::new() }
+    ));
     s.push_str("| method | trials | goals | safe stops | violations | paper (per 100): goals / safe stops / violations |\n|---|---|---|---|---|---|\n");
     for m in &r.summary {
         let paper = PAPER_TABLE_II.iter().find(|p| p.0 == m.method).map_or("—".to_string(), |p| format!("{} / {} / {}", p.1, p.2, p.3));
