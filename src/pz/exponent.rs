@@ -167,6 +167,38 @@ impl<const N: usize> MonoAcc<N> {
         }
     }
 
+    /// [`MonoAcc::add`] for rows of exactly `W` words (`W == self.w`): the
+    /// same hash, probe sequence and entries, with the word loops unrolled.
+    #[inline]
+    pub(crate) fn add_fixed<const W: usize>(&mut self, key: &[u64; W], c: [f64; N]) {
+        debug_assert_eq!(W, self.w);
+        let mask = self.slots.len() - 1;
+        let mut h: u64 = 0x243F_6A88_85A3_08D3;
+        for &k in key {
+            h = (h ^ k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+        let mut s = (h >> self.shift) as usize;
+        loop {
+            let idx = self.slots[s];
+            if idx == u32::MAX {
+                self.slots[s] = self.coeffs.len() as u32;
+                self.rows.extend_from_slice(key);
+                self.coeffs.push(c);
+                return;
+            }
+            let i = idx as usize;
+            if self.rows[i * W..(i + 1) * W] == key[..] {
+                self.merged = true;
+                let acc = &mut self.coeffs[i];
+                for k in 0..N {
+                    acc[k] += c[k];
+                }
+                return;
+            }
+            s = (s + 1) & mask;
+        }
+    }
+
     /// Specialisation of [`MonoAcc::add`] for one-word rows.
     #[inline]
     pub(crate) fn add1(&mut self, key: u64, c: [f64; N]) {

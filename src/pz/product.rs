@@ -122,18 +122,29 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
                 }
             }
         } else {
-            let mut key = vec![0u64; w];
-            for i in 0..np {
-                let ri = &rp[i * w..(i + 1) * w];
-                for j in 0..cut.map_or(nq, |c| c[i]) {
-                    let rj = &rq[j * w..(j + 1) * w];
-                    for t in 0..w {
-                        key[t] = ri[t] + rj[t];
-                    }
-                    if overflowed(&key) {
-                        folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
-                    } else {
-                        acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
+            match w {
+                2 => pairs_fixed::<A, B, O, Op, 2>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                3 => pairs_fixed::<A, B, O, Op, 3>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                4 => pairs_fixed::<A, B, O, Op, 4>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                5 => pairs_fixed::<A, B, O, Op, 5>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                6 => pairs_fixed::<A, B, O, Op, 6>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                7 => pairs_fixed::<A, B, O, Op, 7>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                8 => pairs_fixed::<A, B, O, Op, 8>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+                _ => {
+                    let mut key = vec![0u64; w];
+                    for i in 0..np {
+                        let ri = &rp[i * w..(i + 1) * w];
+                        for j in 0..cut.map_or(nq, |c| c[i]) {
+                            let rj = &rq[j * w..(j + 1) * w];
+                            for t in 0..w {
+                                key[t] = ri[t] + rj[t];
+                            }
+                            if overflowed(&key) {
+                                folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
+                            } else {
+                                acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
+                            }
+                        }
                     }
                 }
             }
@@ -157,6 +168,33 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
         add_up(add_up(set, folded[k]), dot_error_up(mags[k], depth, products))
     });
     Pz::from_parts(vars, center, rows, coeffs, rem).prune()
+}
+
+/// The monomial × monomial pairs for rows of exactly `W` words: the general
+/// loop of [`product_core`] with fixed-size keys (same pairs, same order).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn pairs_fixed<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>, const W: usize>(
+    p: &Pz<A>,
+    q: &Pz<B>,
+    rp: &[u64],
+    rq: &[u64],
+    cut: Option<&[usize]>,
+    acc: &mut MonoAcc<O>,
+    folded: &mut [f64; O],
+) {
+    for i in 0..p.len() {
+        let ri: &[u64; W] = rp[i * W..(i + 1) * W].try_into().expect("W words");
+        for j in 0..cut.map_or(q.len(), |c| c[i]) {
+            let rj: &[u64; W] = rq[j * W..(j + 1) * W].try_into().expect("W words");
+            let key: [u64; W] = std::array::from_fn(|t| ri[t] + rj[t]);
+            if overflowed(&key) {
+                *folded = add_up_n(folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
+            } else {
+                acc.add_fixed(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
+            }
+        }
+    }
 }
 
 impl Pz<1> {
