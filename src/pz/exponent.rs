@@ -132,7 +132,8 @@ impl<const N: usize> MonoAcc<N> {
         }
     }
 
-    #[inline]
+    /// The slot where probing for `key` starts.
+    #[inline(always)]
     fn hash(&self, key: &[u64]) -> usize {
         let mut h: u64 = 0x243F_6A88_85A3_08D3;
         for &k in key {
@@ -141,9 +142,11 @@ impl<const N: usize> MonoAcc<N> {
         (h >> self.shift) as usize
     }
 
-    /// Add `c` to the coefficient of `key` (a non-zero row of `w` words).
-    #[inline]
-    pub(crate) fn add(&mut self, key: &[u64], c: [f64; N]) {
+    /// Linear probing from the hash of `key` (rows of `w` words): add `c` to
+    /// the entry of `key`, or append a new entry. Inlined into each caller so
+    /// that a constant `w` unrolls the word loops.
+    #[inline(always)]
+    fn insert(&mut self, w: usize, key: &[u64], c: [f64; N]) {
         let mask = self.slots.len() - 1;
         let mut s = self.hash(key);
         loop {
@@ -155,7 +158,7 @@ impl<const N: usize> MonoAcc<N> {
                 return;
             }
             let i = idx as usize;
-            if self.rows[i * self.w..(i + 1) * self.w].iter().zip(key).all(|(a, b)| a == b) {
+            if self.rows[i * w..(i + 1) * w] == *key {
                 self.merged = true;
                 let acc = &mut self.coeffs[i];
                 for k in 0..N {
@@ -165,6 +168,12 @@ impl<const N: usize> MonoAcc<N> {
             }
             s = (s + 1) & mask;
         }
+    }
+
+    /// Add `c` to the coefficient of `key` (a non-zero row of `w` words).
+    #[inline]
+    pub(crate) fn add(&mut self, key: &[u64], c: [f64; N]) {
+        self.insert(self.w, key, c)
     }
 
     /// [`MonoAcc::add`] for rows of exactly `W` words (`W == self.w`): the
@@ -172,56 +181,12 @@ impl<const N: usize> MonoAcc<N> {
     #[inline]
     pub(crate) fn add_fixed<const W: usize>(&mut self, key: &[u64; W], c: [f64; N]) {
         debug_assert_eq!(W, self.w);
-        let mask = self.slots.len() - 1;
-        let mut h: u64 = 0x243F_6A88_85A3_08D3;
-        for &k in key {
-            h = (h ^ k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        }
-        let mut s = (h >> self.shift) as usize;
-        loop {
-            let idx = self.slots[s];
-            if idx == u32::MAX {
-                self.slots[s] = self.coeffs.len() as u32;
-                self.rows.extend_from_slice(key);
-                self.coeffs.push(c);
-                return;
-            }
-            let i = idx as usize;
-            if self.rows[i * W..(i + 1) * W] == key[..] {
-                self.merged = true;
-                let acc = &mut self.coeffs[i];
-                for k in 0..N {
-                    acc[k] += c[k];
-                }
-                return;
-            }
-            s = (s + 1) & mask;
-        }
+        self.insert(W, key, c)
     }
 
-    /// Specialisation of [`MonoAcc::add`] for one-word rows.
+    /// [`MonoAcc::add`] for one-word rows.
     #[inline]
     pub(crate) fn add1(&mut self, key: u64, c: [f64; N]) {
-        let mask = self.slots.len() - 1;
-        let mut s = ((0x243F_6A88_85A3_08D3 ^ key).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
-        loop {
-            let idx = self.slots[s];
-            if idx == u32::MAX {
-                self.slots[s] = self.coeffs.len() as u32;
-                self.rows.push(key);
-                self.coeffs.push(c);
-                return;
-            }
-            let i = idx as usize;
-            if self.rows[i] == key {
-                self.merged = true;
-                let acc = &mut self.coeffs[i];
-                for k in 0..N {
-                    acc[k] += c[k];
-                }
-                return;
-            }
-            s = (s + 1) & mask;
-        }
+        self.add_fixed::<1>(&[key], c)
     }
 }
