@@ -183,10 +183,4 @@ impl<const N: usize> MonoAcc<N> {
         debug_assert_eq!(W, self.w);
         self.insert(W, key, c)
     }
-
-    /// [`MonoAcc::add`] for one-word rows.
-    #[inline]
-    pub(crate) fn add1(&mut self, key: u64, c: [f64; N]) {
-        self.add_fixed::<1>(&[key], c)
-    }
 }

@@ -108,42 +108,30 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
         for i in 0..np {
             acc.add(&rp[i * w..(i + 1) * w], Op::apply(&p.coeffs[i], &q.center));
         }
-        // Monomials × monomials.
-        if w == 1 {
-            for i in 0..np {
-                let (ri, gi) = (rp[i], &p.coeffs[i]);
-                for j in 0..cut.map_or(nq, |c| c[i]) {
-                    let key = ri + rq[j];
-                    if key & 0x8080_8080_8080_8080 != 0 {
-                        folded = add_up_n(&folded, &Op::apply_abs_up(&abs(gi), &abs(&q.coeffs[j])));
-                    } else {
-                        acc.add1(key, Op::apply(gi, &q.coeffs[j]));
-                    }
-                }
-            }
-        } else {
-            match w {
-                2 => pairs_fixed::<A, B, O, Op, 2>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                3 => pairs_fixed::<A, B, O, Op, 3>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                4 => pairs_fixed::<A, B, O, Op, 4>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                5 => pairs_fixed::<A, B, O, Op, 5>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                6 => pairs_fixed::<A, B, O, Op, 6>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                7 => pairs_fixed::<A, B, O, Op, 7>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                8 => pairs_fixed::<A, B, O, Op, 8>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
-                _ => {
-                    let mut key = vec![0u64; w];
-                    for i in 0..np {
-                        let ri = &rp[i * w..(i + 1) * w];
-                        for j in 0..cut.map_or(nq, |c| c[i]) {
-                            let rj = &rq[j * w..(j + 1) * w];
-                            for t in 0..w {
-                                key[t] = ri[t] + rj[t];
-                            }
-                            if overflowed(&key) {
-                                folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
-                            } else {
-                                acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
-                            }
+        // Monomials × monomials: fixed-size keys up to 8 words, the general
+        // loop beyond.
+        match w {
+            1 => pairs_fixed::<A, B, O, Op, 1>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            2 => pairs_fixed::<A, B, O, Op, 2>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            3 => pairs_fixed::<A, B, O, Op, 3>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            4 => pairs_fixed::<A, B, O, Op, 4>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            5 => pairs_fixed::<A, B, O, Op, 5>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            6 => pairs_fixed::<A, B, O, Op, 6>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            7 => pairs_fixed::<A, B, O, Op, 7>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            8 => pairs_fixed::<A, B, O, Op, 8>(p, q, &rp, &rq, cut, &mut acc, &mut folded),
+            _ => {
+                let mut key = vec![0u64; w];
+                for i in 0..np {
+                    let ri = &rp[i * w..(i + 1) * w];
+                    for j in 0..cut.map_or(nq, |c| c[i]) {
+                        let rj = &rq[j * w..(j + 1) * w];
+                        for t in 0..w {
+                            key[t] = ri[t] + rj[t];
+                        }
+                        if overflowed(&key) {
+                            folded = add_up_n(&folded, &Op::apply_abs_up(&abs(&p.coeffs[i]), &abs(&q.coeffs[j])));
+                        } else {
+                            acc.add(&key, Op::apply(&p.coeffs[i], &q.coeffs[j]));
                         }
                     }
                 }
