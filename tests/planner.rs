@@ -247,4 +247,24 @@ fn planner_constraint_gradients_match_finite_differences() {
     }
     eprintln!("constraint gradients: {checked} entries checked, {kinks} at kinks skipped ({m} rows)");
     assert!(checked > 10 * kinks && checked > 1000);
+    // The solver's `Jᵀ d` computes only the rows `d` weights: the same floats
+    // as the whole Jacobian's rows summed in order, for sparse and dense `d`.
+    let mut products = 0usize;
+    for density in [0.0, 0.02, 0.3, 1.0] {
+        let k: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let d: Vec<f64> = (0..m).map(|_| if r.gen_bool(density) { r.gen_range(-5.0..5.0) } else { 0.0 }).collect();
+        let (mut v, mut jac) = (vec![0.0; m], vec![0.0; m * n]);
+        problem.eval_constraints(&k, &mut v, Some(&mut jac));
+        let mut want = vec![0.0; n];
+        for (row, &di) in d.iter().enumerate().filter(|(_, di)| **di != 0.0) {
+            for j in 0..n {
+                want[j] += jac[row * n + j] * di;
+            }
+        }
+        let mut got = vec![f64::NAN; n];
+        problem.jacobian_t_product(&k, &d, &mut got);
+        assert_eq!(got.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "density {density}: {got:?} vs {want:?}");
+        products += d.iter().filter(|x| **x != 0.0).count();
+    }
+    assert!(products > m, "Jᵀd compared on {products} weighted rows of {m}");
 }

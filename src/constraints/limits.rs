@@ -35,7 +35,15 @@ pub struct LimitConstraint {
 impl LimitConstraint {
     /// Value and gradient at `k` (floating point).
     pub fn eval(&self, k: &[f64], grad: &mut [f64]) -> f64 {
-        let p = self.comp.poly.eval_grad(k, grad);
+        self.eval_pw(&crate::constraints::PowTable::new(k), grad)
+    }
+
+    /// [`LimitConstraint::eval`] at the `k` of a power table shared by every
+    /// constraint evaluated there (the same floats).
+    pub fn eval_pw(&self, pw: &crate::constraints::PowTable, grad: &mut [f64]) -> f64 {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        self.comp.poly.add_grad_pw(pw, 1.0, grad);
+        let p = self.comp.poly.eval_pw(pw);
         let r = self.comp.radius + self.offset;
         match self.kind {
             LimitKind::PositionUpper => p + r,

@@ -98,41 +98,80 @@ impl PlanningProblem {
     /// Every watched constraint value (tightened by `solver_margin`) and, if
     /// asked, its gradient, in a fixed order: contact (sep, slip, tip per
     /// interval), limits, collision. `grads` is `count × n`, row-major.
-    pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], mut grads: Option<&mut [f64]>) {
+    pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], grads: Option<&mut [f64]>) {
+        let n = k.len();
+        match grads {
+            None => self.visit_rows(k, Some(values), |_| false, |_, _| {}),
+            Some(g) => self.visit_rows(k, Some(values), |_| true, |row, gr| g[row * n..(row + 1) * n].copy_from_slice(gr)),
+        }
+    }
+
+    /// `out = J(k)ᵀ d`, the Jacobian of [`PlanningProblem::eval_constraints`]
+    /// times `d`, computing only the rows with `d_row ≠ 0` (an augmented
+    /// Lagrangian weights only the constraints near activity). The same
+    /// floats as forming the whole Jacobian and summing its rows in order.
+    pub fn jacobian_t_product(&self, k: &[f64], d: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|x| *x = 0.0);
+        self.visit_rows(k, None, |row| d[row] != 0.0, |row, gr| {
+            for (o, &g) in out.iter_mut().zip(gr) {
+                *o += g * d[row];
+            }
+        });
+    }
+
+    /// Walks the watched constraints in row order, writing values if given and
+    /// handing `on_grad` the gradient of every row that `wants` (in row order).
+    fn visit_rows(&self, k: &[f64], mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
         let n = k.len();
         let m = self.solver_margin;
         let mut row = 0;
         let mut cg = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let pw = crate::constraints::PowTable::new(k);
         for c in self.watched_contact.iter().map(|&i| &self.contact[i]) {
-            let v = c.eval_pw(&pw, grads.as_ref().map(|_| &mut cg));
-            for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
-                values[row + i] = x + m;
-                if let Some(g) = grads.as_deref_mut() {
-                    g[(row + i) * n..(row + i + 1) * n].copy_from_slice(&cg[i]);
+            let want: [bool; 3] = std::array::from_fn(|i| wants(row + i));
+            let any = want.iter().any(|&w| w);
+            if values.is_some() || any {
+                let v = c.eval_pw(&pw, any.then_some(&mut cg));
+                for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
+                    if let Some(vals) = values.as_deref_mut() {
+                        vals[row + i] = x + m;
+                    }
+                    if want[i] {
+                        on_grad(row + i, &cg[i]);
+                    }
                 }
             }
             row += 3;
         }
         let mut lg = vec![0.0; n];
         for l in self.watched_limits.iter().map(|&i| &self.limits[i]) {
-            let v = l.eval(k, &mut lg);
-            // Torque limits in N·m, the rest in rad or rad/s: scale torques
-            // to the same order as the others for the penalty.
-            let scale = if l.kind == LimitKind::Torque { 0.1 } else { 1.0 };
-            values[row] = scale * v + m;
-            if let Some(g) = grads.as_deref_mut() {
-                for j in 0..n {
-                    g[row * n + j] = scale * lg[j];
+            if values.is_some() || wants(row) {
+                let v = l.eval_pw(&pw, &mut lg);
+                // Torque limits in N·m, the rest in rad or rad/s: scale torques
+                // to the same order as the others for the penalty.
+                let scale = if l.kind == LimitKind::Torque { 0.1 } else { 1.0 };
+                if let Some(vals) = values.as_deref_mut() {
+                    vals[row] = scale * v + m;
+                }
+                if wants(row) {
+                    lg.iter_mut().for_each(|g| *g *= scale);
+                    on_grad(row, &lg);
                 }
             }
             row += 1;
         }
         let mut jc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut gr = vec![0.0; n];
         for (centre, cons) in &self.collision.groups {
+            let rows = row..row + cons.len();
+            let any = rows.clone().any(&wants);
+            if values.is_none() && !any {
+                row = rows.end;
+                continue;
+            }
             // The swept box's centre and its Jacobian, once per box.
             let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval_pw(&pw));
-            if grads.is_some() {
+            if any {
                 for c in 0..3 {
                     jc[c].iter_mut().for_each(|x| *x = 0.0);
                     centre[c].add_grad_pw(&pw, 1.0, &mut jc[c]);
@@ -142,11 +181,14 @@ impl PlanningProblem {
                 let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                 let (best, dir) = con.active_facet(&rel);
                 // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
-                values[row] = -10.0 * best + m;
-                if let Some(g) = grads.as_deref_mut() {
-                    for (j, out) in g[row * n..(row + 1) * n].iter_mut().enumerate() {
+                if let Some(vals) = values.as_deref_mut() {
+                    vals[row] = -10.0 * best + m;
+                }
+                if wants(row) {
+                    for (j, out) in gr.iter_mut().enumerate() {
                         *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
                     }
+                    on_grad(row, &gr);
                 }
                 row += 1;
             }

@@ -47,12 +47,11 @@ impl Default for OpenSolver {
     }
 }
 
-/// Constraint values and Jacobian at the last `k`, shared by OpEn's
-/// separate calls for `F₁` and `JF₁ᵀ d` at the same point.
+/// Constraint values at the last `k`, shared by OpEn's calls for `F₁` at the
+/// same point (`JF₁ᵀ d` computes only the rows that `d` weights, on demand).
 struct Cache {
     k: Vec<f64>,
     values: Vec<f64>,
-    jac: Vec<f64>,
 }
 
 impl Cache {
@@ -60,7 +59,7 @@ impl Cache {
         if self.k != k {
             self.k.clear();
             self.k.extend_from_slice(k);
-            p.eval_constraints(k, &mut self.values, Some(&mut self.jac));
+            p.eval_constraints(k, &mut self.values, None);
         }
         self
     }
@@ -79,7 +78,7 @@ impl Solver for OpenSolver {
         if now >= deadline {
             return SolverOutcome { k, status: "timeout".into(), iterations: 0 };
         }
-        let cache = RefCell::new(Cache { k: vec![f64::NAN; n], values: vec![0.0; m], jac: vec![0.0; m * n] });
+        let cache = RefCell::new(Cache { k: vec![f64::NAN; n], values: vec![0.0; m] });
         let f = |u: &[f64], c: &mut f64| -> Result<(), optimization_engine::SolverError> {
             *c = p.objective.cost_grad(u, None);
             Ok(())
@@ -93,16 +92,7 @@ impl Solver for OpenSolver {
             Ok(())
         };
         let jf1t = |u: &[f64], d: &[f64], out: &mut [f64]| -> Result<(), optimization_engine::SolverError> {
-            let mut c = cache.borrow_mut();
-            let jac = &c.at(p, u).jac;
-            out.iter_mut().for_each(|x| *x = 0.0);
-            for (row, &di) in d.iter().enumerate() {
-                if di != 0.0 {
-                    for j in 0..n {
-                        out[j] += jac[row * n + j] * di;
-                    }
-                }
-            }
+            p.jacobian_t_product(u, d, out);
             Ok(())
         };
         let lo = vec![-1.0; n];
