@@ -39,38 +39,82 @@ impl BoxObstacle {
 /// Obstacles that intersect a collision box of the model at configuration
 /// `q` (a planning error: no plan from there can be proved safe).
 pub fn obstacles_overlapping(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle]) -> Vec<(String, usize)> {
-    use crate::spatial::mat_vec;
-    let frames = crate::dynamics::frame_poses(model, q);
     let mut out = Vec::new();
+    overlaps(model, q, obstacles, |link, i| {
+        out.push((link.to_string(), i));
+        false
+    });
+    out
+}
+
+/// Whether any collision box of the model at `q` intersects any obstacle
+/// (the same test as [`obstacles_overlapping`], stopping at the first hit).
+pub fn any_obstacle_overlapping(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle]) -> bool {
+    let mut hit = false;
+    overlaps(model, q, obstacles, |_, _| {
+        hit = true;
+        true
+    });
+    hit
+}
+
+/// Calls `found(link, obstacle)` for every intersecting pair, in box then
+/// obstacle order, until it returns `true`.
+fn overlaps(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle], mut found: impl FnMut(&str, usize) -> bool) {
+    use crate::spatial::mat_vec;
+    if obstacles.is_empty() {
+        return;
+    }
+    let frames = crate::dynamics::frame_poses(model, q);
+    let obstacle_gens: Vec<[Vec3; 3]> = obstacles.iter().map(|ob| std::array::from_fn(|c| std::array::from_fn(|r| ob.rotation[r][c] * ob.half_extents[c]))).collect();
     for b in &model.collision_boxes {
         let Some(crate::dynamics::FramePose { p, r, .. }) = frames.iter().find(|f| f.link == b.link) else { continue };
         let wc = mat_vec(r, &b.center);
         let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
-        let ga: Vec<Vec3> = (0..3).map(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c])).collect();
-        for (i, ob) in obstacles.iter().enumerate() {
-            if boxes_may_intersect(&ca, &ga, &ob.center, &ob.generators()) {
-                out.push((b.link.clone(), i));
+        let ga: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c]));
+        for (i, (ob, gb)) in obstacles.iter().zip(&obstacle_gens).enumerate() {
+            if boxes_may_intersect(&ca, &ga, &ob.center, gb) && found(&b.link, i) {
+                return;
             }
         }
     }
-    out
 }
 
 /// Separating-axis test of two boxes (centre, scaled axes); `true` unless a
-/// separating axis is found (touching counts as intersecting).
-fn boxes_may_intersect(ca: &Vec3, ga: &[Vec3], cb: &Vec3, gb: &[Vec3]) -> bool {
+/// separating axis is found (touching counts as intersecting). The first
+/// box's axes must be orthogonal (a rotation's columns, scaled).
+///
+/// Pairs far apart are decided before the 15 axes: with `R = Σ‖g‖` per box,
+/// if `‖d‖ > √3 (R_a + R_b)(1 + 10⁻⁶)` then one of the first box's unit axes
+/// `u` has `|u·d| ≥ ‖d‖/√3 > R_a + R_b ≥` the two boxes' radii along `u`,
+/// by a relative margin far above rounding, so the axis test below would
+/// report that axis separating: the answer is the same, only sooner. (Only
+/// when every axis of the first box is longer than 10⁻⁶, so that it is tested.)
+fn boxes_may_intersect(ca: &Vec3, ga: &[Vec3; 3], cb: &Vec3, gb: &[Vec3; 3]) -> bool {
     let dot = |a: &Vec3, b: &Vec3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
-    let mut axes: Vec<Vec3> = ga.iter().chain(gb.iter()).copied().collect();
-    for a in ga {
-        for b in gb {
-            axes.push(cross(a, b));
+    let (na, nb) = (ga.map(|g| dot(&g, &g).sqrt()), gb.map(|g| dot(&g, &g).sqrt()));
+    if na.iter().all(|&x| x > 1e-6) && dot(&d, &d).sqrt() > 1.7321 * (na.iter().sum::<f64>() + nb.iter().sum::<f64>()) * (1.0 + 1e-6) {
+        return false;
+    }
+    separating_axis_test(&d, ga, gb)
+}
+
+/// The 15 candidate axes of two boxes (`d` from the first centre to the second).
+fn separating_axis_test(d: &Vec3, ga: &[Vec3; 3], gb: &[Vec3; 3]) -> bool {
+    let dot = |a: &Vec3, b: &Vec3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut axes = [[0.0; 3]; 15];
+    axes[..3].copy_from_slice(ga);
+    axes[3..6].copy_from_slice(gb);
+    for (i, a) in ga.iter().enumerate() {
+        for (j, b) in gb.iter().enumerate() {
+            axes[6 + 3 * i + j] = cross(a, b);
         }
     }
     !axes.iter().filter(|ax| dot(ax, ax) > 1e-24).any(|ax| {
         let ra: f64 = ga.iter().map(|g| dot(ax, g).abs()).sum();
         let rb: f64 = gb.iter().map(|g| dot(ax, g).abs()).sum();
-        dot(ax, &d).abs() > ra + rb
+        dot(ax, d).abs() > ra + rb
     })
 }
 
@@ -283,5 +327,52 @@ impl CollisionSet {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn random_rotation(r: &mut impl Rng) -> [[f64; 3]; 3] {
+        // Unit quaternion → rotation matrix.
+        let mut q: [f64; 4] = std::array::from_fn(|_| r.gen_range(-1.0..1.0));
+        let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        q.iter_mut().for_each(|x| *x /= n);
+        let [w, x, y, z] = q;
+        [
+            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        ]
+    }
+
+    /// The far-pair shortcut never changes the answer of the 15-axis test:
+    /// random oriented boxes with centres spread around the shortcut's
+    /// threshold (and far inside and outside it), thin boxes included.
+    #[test]
+    fn box_pair_shortcut_agrees_with_the_axis_test() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut shortcut, mut checked) = (0usize, 0usize);
+        for _ in 0..200_000 {
+            let (ra, rb) = (random_rotation(&mut r), random_rotation(&mut r));
+            let ha: [f64; 3] = std::array::from_fn(|_| if r.gen_bool(0.05) { r.gen_range(0.0..2e-6) } else { r.gen_range(0.001..0.3) });
+            let hb: [f64; 3] = std::array::from_fn(|_| if r.gen_bool(0.05) { 0.0 } else { r.gen_range(0.001..0.3) });
+            let ga: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|row| ra[row][c] * ha[c]));
+            let gb: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|row| rb[row][c] * hb[c]));
+            let reach = 1.7321 * (ha.iter().sum::<f64>() + hb.iter().sum::<f64>());
+            let dir: Vec3 = std::array::from_fn(|_| r.gen_range(-1.0..1.0));
+            let dn = dir.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let dist = reach * r.gen_range(0.2..2.0) * if r.gen_bool(0.3) { 1.0 + r.gen_range(-1e-5..1e-5) } else { 1.0 };
+            let ca: Vec3 = std::array::from_fn(|_| r.gen_range(-1.0..1.0));
+            let cb: Vec3 = std::array::from_fn(|i| ca[i] + dir[i] / dn * dist);
+            let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
+            let full = separating_axis_test(&d, &ga, &gb);
+            assert_eq!(boxes_may_intersect(&ca, &ga, &cb, &gb), full, "boxes {ha:?} {hb:?} at distance {dist} (shortcut reach {reach})");
+            shortcut += (!full && dist > reach * (1.0 + 1e-6)) as usize;
+            checked += 1;
+        }
+        assert!(checked == 200_000 && shortcut > 50_000, "{shortcut} of {checked} pairs took the shortcut");
     }
 }

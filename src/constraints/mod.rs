@@ -6,6 +6,6 @@ pub mod collision;
 pub mod contact;
 pub mod limits;
 
-pub use collision::{obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionSet};
+pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionSet};
 pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

@@ -2,7 +2,7 @@
 //! a nearly level tray, and axis-aligned box obstacles clear of both.
 //! Schema: `schemas/world.schema.json`.
 
-use crate::constraints::{obstacles_overlapping, BoxObstacle};
+use crate::constraints::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle};
 use crate::dynamics::frame_poses;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -164,7 +164,7 @@ pub fn random_world(model: &Model, seed: u64, settings: &WorldSettings) -> Resul
             }
             let ob = BoxObstacle::axis_aligned(centre, h);
             let fat = [inflate(&ob, settings.clearance)];
-            if obstacles_overlapping(model, &start, &fat).is_empty() && obstacles_overlapping(model, &goal, &fat).is_empty() {
+            if !any_obstacle_overlapping(model, &start, &fat) && !any_obstacle_overlapping(model, &goal, &fat) {
                 obstacles.push(ob);
                 placed = true;
                 break;

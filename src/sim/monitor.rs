@@ -3,7 +3,7 @@
 //! joint position, velocity and input limits.
 
 use super::true_params::TrueSystem;
-use crate::constraints::{obstacles_overlapping, BoxObstacle};
+use crate::constraints::{any_obstacle_overlapping, BoxObstacle};
 use crate::dynamics::{object_wrench, RneaInput};
 use crate::model::Model;
 use crate::spatial::Float;
@@ -75,7 +75,7 @@ pub fn check_state(model: &Model, sys: &TrueSystem, obstacles: &[BoxObstacle], q
             return Some(ViolationKind::Tip);
         }
     }
-    if !obstacles.is_empty() && !obstacles_overlapping(model, q, obstacles).is_empty() {
+    if any_obstacle_overlapping(model, q, obstacles) {
         return Some(ViolationKind::Collision);
     }
     for (j, joint) in model.joints.iter().enumerate() {

@@ -17,7 +17,7 @@
 
 use super::level::{joint_diff, joint_distance, static_contact_ratio, above_floor, LevelSampler, LevelSettings};
 use super::{HighLevelPlanner, StraightLine};
-use crate::constraints::{obstacles_overlapping, BoxObstacle};
+use crate::constraints::{any_obstacle_overlapping, BoxObstacle};
 use crate::error::{Error, ErrorKind, Result};
 use crate::model::Model;
 use rand_chacha::rand_core::SeedableRng;
@@ -327,7 +327,7 @@ impl GraphPlanner {
     pub fn with_obstacles(&self, obstacles: &[BoxObstacle]) -> GraphPlanner {
         let c = self.roadmap.settings.clearance;
         let inflated: Vec<BoxObstacle> = obstacles.iter().map(|o| BoxObstacle { half_extents: o.half_extents.map(|h| h + c), ..o.clone() }).collect();
-        let node_free = self.roadmap.nodes.par_iter().map(|q| obstacles_overlapping(&self.model, q, &inflated).is_empty()).collect();
+        let node_free = self.roadmap.nodes.par_iter().map(|q| !any_obstacle_overlapping(&self.model, q, &inflated)).collect();
         GraphPlanner { obstacles: inflated, node_free, edge_free: HashMap::new(), path: None, failed_at: None, searches: 0, failed_searches: 0, ..self.clone() }
     }
 
@@ -343,7 +343,7 @@ impl GraphPlanner {
 
     /// `true` if `q` misses every inflated obstacle.
     pub fn configuration_free(&self, q: &[f64]) -> bool {
-        obstacles_overlapping(&self.model, q, &self.obstacles).is_empty()
+        !any_obstacle_overlapping(&self.model, q, &self.obstacles)
     }
 
     fn segment_free(&self, a: &[f64], b: &[f64]) -> bool {
