@@ -223,7 +223,7 @@ fn collision_set_max_agrees_with_individual_constraints() {
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let mut g = vec![0.0; 7];
         let m = set.eval_max(&k, &mut g);
-        let individual = set.groups.iter().flat_map(|(_, cs)| cs.iter()).map(|c| c.eval(&k, &mut vec![0.0; 7])).fold(f64::NEG_INFINITY, f64::max);
+        let individual = set.groups.iter().flat_map(|g| g.constraints.iter()).map(|c| c.eval(&k, &mut vec![0.0; 7])).fold(f64::NEG_INFINITY, f64::max);
         assert!((m - individual).abs() < 1e-12, "{m} vs {individual}");
     }
 }
@@ -236,7 +236,7 @@ fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
     let set = collision_set_beside_the_arm([0.1, -0.05, 0.0], [0.03, 0.02, 0.04]);
     let mut r = rng(9);
     let (mut checked, mut facets) = (0usize, 0usize);
-    for (_, cons) in &set.groups {
+    for cons in set.groups.iter().map(|g| &g.constraints) {
         for c in cons {
             let normals: Vec<[f64; 3]> = c.facets().map(|(n, _)| n).collect();
             facets += normals.len();
@@ -263,4 +263,43 @@ fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
     }
     eprintln!("active facet: {checked} points over {facets} facets");
     assert!(checked >= 100, "too few constraints: {checked}");
+}
+
+#[test]
+fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
+    // The optimiser evaluates a swept box's three centre polynomials, and an
+    // interval's five wrench polynomials, over their shared monomials: each
+    // value must be the very float of the polynomial evaluated alone.
+    use waitr::constraints::{ContactConstraint, PowTable};
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut s = ReachSettings::for_model(&model);
+    s.plan.n_t = 16;
+    s.input = false;
+    let start = DesiredState { q: vec![0.3, -0.5, 0.2, -1.5, 0.1, 0.5, -0.2], qd: vec![0.2, -0.1, 0.15, 0.1, -0.2, 0.1, 0.05], qdd: vec![0.3; 7] };
+    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let mut r = rng(12);
+    let (mut values, mut shared_terms) = (0usize, 0usize);
+    for _ in 0..20 {
+        let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.2) { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..1.0) }).collect();
+        let pw = PowTable::new(&k);
+        for iv in &reach.intervals {
+            for o in &iv.occupancy {
+                let shared = o.center_terms.eval_pw(&pw);
+                for c in 0..3 {
+                    assert_eq!(shared[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}", o.link, o.interval);
+                    values += 1;
+                }
+                shared_terms += o.center[0].len();
+            }
+            let cc = ContactConstraint::new(iv, 7, 0.6, 0.04, 1e-3);
+            let shared = cc.component_values(&pw);
+            for (c, comp) in [&cc.fx, &cc.fy, &cc.fz, &cc.nx, &cc.ny].into_iter().enumerate() {
+                assert_eq!(shared[c].to_bits(), comp.poly.eval_pw(&pw).to_bits(), "interval {} wrench component {c}", iv.index);
+                values += 1;
+            }
+        }
+    }
+    let boxes: usize = reach.intervals.iter().map(|iv| iv.occupancy.len()).sum();
+    assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 5 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
 }

@@ -271,8 +271,16 @@ impl CollisionConstraint {
 /// that each box's centre polynomial is evaluated once per `k`.
 #[derive(Clone, Debug, Default)]
 pub struct CollisionSet {
-    /// Per swept box: its centre polynomials and the constraints against it.
-    pub groups: Vec<([crate::constraints::KPoly; 3], Vec<CollisionConstraint>)>,
+    pub groups: Vec<CollisionGroup>,
+}
+
+/// One swept box: its centre polynomials and the constraints against it.
+#[derive(Clone, Debug)]
+pub struct CollisionGroup {
+    pub centre: [crate::constraints::KPoly; 3],
+    /// `centre` over shared monomials, for values (the same floats).
+    pub centre_terms: crate::constraints::KPolys<3>,
+    pub constraints: Vec<CollisionConstraint>,
 }
 
 impl CollisionSet {
@@ -285,14 +293,14 @@ impl CollisionSet {
             .par_iter()
             .filter_map(|o| {
                 let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant(o, ob)).collect();
-                (!cs.is_empty()).then(|| (o.center.clone(), cs))
+                (!cs.is_empty()).then(|| CollisionGroup { centre: o.center.clone(), centre_terms: o.center_terms.clone(), constraints: cs })
             })
             .collect();
         CollisionSet { groups }
     }
 
     pub fn len(&self) -> usize {
-        self.groups.iter().map(|g| g.1.len()).sum()
+        self.groups.iter().map(|g| g.constraints.len()).sum()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -305,9 +313,9 @@ impl CollisionSet {
         let pw = crate::constraints::PowTable::new(k);
         let mut best = f64::NEG_INFINITY;
         let mut arg: Option<(usize, usize, Vec3)> = None;
-        for (gi, (centre, cons)) in self.groups.iter().enumerate() {
-            let p: Vec3 = std::array::from_fn(|c| centre[c].eval_pw(&pw));
-            for (ci, con) in cons.iter().enumerate() {
+        for (gi, group) in self.groups.iter().enumerate() {
+            let p: Vec3 = group.centre_terms.eval_pw(&pw);
+            for (ci, con) in group.constraints.iter().enumerate() {
                 let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                 // h = −max_n (|n·rel| − d): the constraint value of this pair;
                 // once one facet reaches −best, h ≤ best and the pair cannot win.
@@ -320,10 +328,10 @@ impl CollisionSet {
         }
         grad.iter_mut().for_each(|g| *g = 0.0);
         if let Some((gi, ci, rel)) = arg {
-            let (centre, cons) = &self.groups[gi];
-            let dir = cons[ci].active_facet(&rel).1;
+            let group = &self.groups[gi];
+            let dir = group.constraints[ci].active_facet(&rel).1;
             for c in 0..3 {
-                centre[c].add_grad_pw(&pw, -dir[c], grad);
+                group.centre[c].add_grad_pw(&pw, -dir[c], grad);
             }
         }
         best

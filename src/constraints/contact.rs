@@ -182,6 +182,87 @@ impl KPoly {
     }
 }
 
+/// The factors `(j, e)` of a monomial that involves only trajectory
+/// parameters `k_j` with `j < n_joints` (a term of a sliced polynomial), or
+/// `None` for any other monomial.
+pub fn k_factors(mono: &[(crate::pz::IndetId, u8)], n_joints: usize) -> Option<Vec<(usize, u8)>> {
+    mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints).then(|| mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect())
+}
+
+/// `C` polynomials in `k` sliced from one PZ, over their shared monomials:
+/// each monomial's product of powers is formed once and added to every
+/// polynomial that has the term. Each value is the same float as its own
+/// [`KPoly::eval_pw`] (the same products, added in the same order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KPolys<const C: usize> {
+    constant: [f64; C],
+    coeffs: Vec<[f64; C]>,
+    /// Bit `c`: polynomial `c` has the term.
+    present: Vec<u8>,
+    starts: Vec<u32>,
+    factors: Vec<(u16, u8)>,
+}
+
+impl<const C: usize> KPolys<C> {
+    /// The polynomials `polys`, each sliced from component `c` of `pz` (its
+    /// terms a subsequence of the PZ's `k`-only monomials, in order), merged
+    /// monomial by monomial.
+    ///
+    /// # Panics
+    /// If some polynomial has a term that is not one of `pz`'s `k`-only
+    /// monomials in order (it was not sliced from `pz`), or `C > 8`.
+    #[track_caller]
+    pub fn gather<const N: usize>(pz: &Pz<N>, n_joints: usize, polys: [&KPoly; C]) -> Self {
+        assert!(C <= 8, "KPolys: at most 8 polynomials");
+        let mut out = KPolys { constant: polys.map(|p| p.constant), coeffs: Vec::new(), present: Vec::new(), starts: vec![0], factors: Vec::new() };
+        let mut next = [0usize; C];
+        let narrow = |m: &[(usize, u8)]| -> Vec<(u16, u8)> { m.iter().map(|&(j, e)| (j as u16, e)).collect() };
+        for i in 0..pz.len() {
+            let Some(m) = k_factors(&pz.monomial(i), n_joints) else { continue };
+            let m = narrow(&m);
+            let (mut bits, mut g) = (0u8, [0.0; C]);
+            for c in 0..C {
+                let p = polys[c];
+                let t = next[c];
+                if t < p.len() && p.factors[p.starts[t] as usize..p.starts[t + 1] as usize] == m[..] {
+                    bits |= 1 << c;
+                    g[c] = p.coeffs[t];
+                    next[c] += 1;
+                }
+            }
+            if bits != 0 {
+                out.factors.extend_from_slice(&m);
+                out.coeffs.push(g);
+                out.present.push(bits);
+                out.starts.push(out.factors.len() as u32);
+            }
+        }
+        assert!((0..C).all(|c| next[c] == polys[c].len()), "KPolys::gather: a polynomial was not sliced from this PZ");
+        out
+    }
+
+    /// The `C` values at the `k` of the power table.
+    pub fn eval_pw(&self, pw: &PowTable) -> [f64; C] {
+        let mut acc = self.constant;
+        let mut start = 0usize;
+        for (t, g) in self.coeffs.iter().enumerate() {
+            let end = self.starts[t + 1] as usize;
+            let mut prod = 1.0;
+            for &(j, e) in &self.factors[start..end] {
+                prod *= pw.pow(j as usize, e);
+            }
+            let bits = self.present[t];
+            for c in 0..C {
+                if bits & (1 << c) != 0 {
+                    acc[c] += g[c] * prod;
+                }
+            }
+            start = end;
+        }
+        acc
+    }
+}
+
 /// `k`-only terms smaller than this (in the component's unit: N, N·m, rad,
 /// rad/s or m) are folded into the radius rather than kept in `P(k)`;
 /// measured on a planning iteration, it removes half of the terms for a
@@ -216,13 +297,12 @@ impl Component {
                 continue;
             }
             let mono = p.monomial(i);
-            if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
+            if let Some(m) = k_factors(&mono, n_joints) {
                 // Tiny k-terms go to the radius (`|k^α| ≤ 1`): the optimiser
                 // evaluates far fewer terms for a negligible widening.
                 if g.abs() < FOLD_BELOW {
                     radius = add_up(radius, g.abs());
                 } else {
-                    let m: Vec<(usize, u8)> = mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect();
                     poly.push_term(&m, g);
                 }
                 continue;
@@ -268,6 +348,10 @@ pub struct ContactConstraint {
     pub fz: Component,
     pub nx: Component,
     pub ny: Component,
+    /// `fx, fy, fz` and `nx, ny` over their shared monomials (the optimiser's
+    /// values; the same floats as the components').
+    force_terms: KPolys<3>,
+    moment_terms: KPolys<2>,
     pub mu: f64,
     pub patch_radius: f64,
     pub margin: f64,
@@ -288,14 +372,20 @@ impl ContactConstraint {
     #[track_caller]
     pub fn new(r: &IntervalReach, n_joints: usize, mu: f64, patch_radius: f64, margin: f64) -> Self {
         assert!(mu >= 0.0 && patch_radius >= 0.0 && margin > 0.0, "ContactConstraint::new: mu {mu}, radius {patch_radius}, margin {margin}");
+        let (fx, fy, fz) = (Component::from_pz(&r.force, 0, n_joints), Component::from_pz(&r.force, 1, n_joints), Component::from_pz(&r.force, 2, n_joints));
+        let (nx, ny) = (Component::from_pz(&r.moment, 0, n_joints), Component::from_pz(&r.moment, 1, n_joints));
+        let force_terms = KPolys::gather(&r.force, n_joints, [&fx.poly, &fy.poly, &fz.poly]);
+        let moment_terms = KPolys::gather(&r.moment, n_joints, [&nx.poly, &ny.poly]);
         ContactConstraint {
             interval: r.index,
             t: r.t,
-            fx: Component::from_pz(&r.force, 0, n_joints),
-            fy: Component::from_pz(&r.force, 1, n_joints),
-            fz: Component::from_pz(&r.force, 2, n_joints),
-            nx: Component::from_pz(&r.moment, 0, n_joints),
-            ny: Component::from_pz(&r.moment, 1, n_joints),
+            fx,
+            fy,
+            fz,
+            nx,
+            ny,
+            force_terms,
+            moment_terms,
             mu,
             patch_radius,
             margin,
@@ -307,12 +397,19 @@ impl ContactConstraint {
         self.eval_pw(&PowTable::new(k), grad)
     }
 
+    /// `P(k)` of `fx, fy, fz, nx, ny` at the table's `k`, over shared
+    /// monomials: the same floats as each component's `poly.eval_pw`.
+    pub fn component_values(&self, pw: &PowTable) -> [f64; 5] {
+        let (f, m) = (self.force_terms.eval_pw(pw), self.moment_terms.eval_pw(pw));
+        [f[0], f[1], f[2], m[0], m[1]]
+    }
+
     /// [`ContactConstraint::eval`] at the `k` of a power table shared by
     /// every constraint evaluated there; gradients only when asked for.
     pub fn eval_pw(&self, pw: &PowTable, grad: Option<&mut [Vec<f64>; 3]>) -> ContactValues {
         let n = pw.k.len();
         let comps = [&self.fx, &self.fy, &self.fz, &self.nx, &self.ny];
-        let v: [f64; 5] = std::array::from_fn(|c| comps[c].poly.eval_pw(pw));
+        let v = self.component_values(pw);
         let sq_up = |c: usize| -> (f64, f64) {
             // (|P| + R)² and its derivative factor 2(|P| + R) sign(P).
             let a = v[c].abs() + comps[c].radius;

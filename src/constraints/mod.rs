@@ -6,6 +6,6 @@ pub mod collision;
 pub mod contact;
 pub mod limits;
 
-pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionSet};
-pub use contact::{Component, ContactConstraint, ContactKind, ContactValues, KPoly, PowTable, FOLD_BELOW};
+pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet};
+pub use contact::{k_factors, Component, ContactConstraint, ContactKind, ContactValues, KPoly, KPolys, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

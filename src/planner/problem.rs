@@ -162,7 +162,8 @@ impl PlanningProblem {
         }
         let mut jc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut gr = vec![0.0; n];
-        for (centre, cons) in &self.collision.groups {
+        for group in &self.collision.groups {
+            let (centre, cons) = (&group.centre, &group.constraints);
             let rows = row..row + cons.len();
             let any = rows.clone().any(&wants);
             if values.is_none() && !any {
@@ -170,7 +171,7 @@ impl PlanningProblem {
                 continue;
             }
             // The swept box's centre and its Jacobian, once per box.
-            let p: [f64; 3] = std::array::from_fn(|c| centre[c].eval_pw(&pw));
+            let p: [f64; 3] = group.centre_terms.eval_pw(&pw);
             if any {
                 for c in 0..3 {
                     jc[c].iter_mut().for_each(|x| *x = 0.0);
@@ -235,8 +236,8 @@ impl PlanningProblem {
                 LimitKind::Torque => raise(&mut ib.torque, v),
             }
         }
-        for (_, cons) in &self.collision.groups {
-            for con in cons {
+        for group in &self.collision.groups {
+            for con in &group.constraints {
                 raise(&mut out[con.interval].collision, con.sound_upper(k));
             }
         }

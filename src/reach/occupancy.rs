@@ -16,7 +16,7 @@
 //! Finally generators beyond `max_generators` are boxed (sum of absolute
 //! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
 
-use crate::constraints::KPoly;
+use crate::constraints::{k_factors, KPoly, KPolys};
 use crate::interval::round::add_up;
 use crate::model::Model;
 use crate::pz::Pz;
@@ -31,6 +31,9 @@ pub struct Occupancy {
     pub center: [KPoly; 3],
     /// Generators, independent of `k`.
     pub generators: Vec<Vec3>,
+    /// The centre's three polynomials over their shared monomials (the
+    /// optimiser's evaluation; the same floats as `center`).
+    pub center_terms: KPolys<3>,
 }
 
 impl Occupancy {
@@ -51,10 +54,8 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
     // axis generator: the optimiser evaluates far fewer terms.
     let mut small = [0.0f64; 3];
     for i in 0..p.len() {
-        let mono = p.monomial(i);
         let g = p.coeff(i);
-        if mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints) {
-            let m: Vec<(usize, u8)> = mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect();
+        if let Some(m) = k_factors(&p.monomial(i), n_joints) {
             for c in 0..3 {
                 if g[c].abs() >= CENTRE_FOLD_BELOW {
                     centre[c].push_term(&m, g[c]);
@@ -138,7 +139,9 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         // only body frames are supported here (the built-in model's boxes are).
         let Some((_, pb, rb)) = poses.iter().find(|(name, _, _)| *name == b.link) else { continue };
         let mut gens = Vec::new();
-        let centre = split(&pb.add(&rb.mul_vec(&Pz::constant(b.center))), n, &mut gens);
+        let centre_pz = pb.add(&rb.mul_vec(&Pz::constant(b.center)));
+        let centre = split(&centre_pz, n, &mut gens);
+        let center_terms = KPolys::gather(&centre_pz, n, [&centre[0], &centre[1], &centre[2]]);
         for c in 0..3 {
             let h = b.half_extents[c];
             if h == 0.0 {
@@ -176,7 +179,7 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
                 gens.push(e);
             }
         }
-        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators) });
+        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators), center_terms });
     }
     out
 }
