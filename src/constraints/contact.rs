@@ -129,10 +129,14 @@ impl KPoly {
 
     /// Value and gradient.
     pub fn eval_grad(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        self.eval_grad_pw(&PowTable::new(k), grad)
+    }
+
+    /// Value and gradient at the table's `k`.
+    pub fn eval_grad_pw(&self, pw: &PowTable, grad: &mut [f64]) -> f64 {
         grad.iter_mut().for_each(|g| *g = 0.0);
-        let pw = PowTable::new(k);
-        self.add_grad_pw(&pw, 1.0, grad);
-        self.eval_pw(&pw)
+        self.add_grad_pw(pw, 1.0, grad);
+        self.eval_pw(pw)
     }
 
     /// `grad += scale · ∇P(k)` (no allocation).

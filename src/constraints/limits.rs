@@ -35,28 +35,26 @@ pub struct LimitConstraint {
 impl LimitConstraint {
     /// Value and gradient at `k` (floating point).
     pub fn eval(&self, k: &[f64], grad: &mut [f64]) -> f64 {
-        self.eval_pw(&crate::constraints::PowTable::new(k), grad)
+        self.eval_pw(&crate::constraints::PowTable::new(k), Some(grad))
     }
 
     /// [`LimitConstraint::eval`] at the `k` of a power table shared by every
-    /// constraint evaluated there (the same floats).
-    pub fn eval_pw(&self, pw: &crate::constraints::PowTable, grad: &mut [f64]) -> f64 {
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        self.comp.poly.add_grad_pw(pw, 1.0, grad);
-        let p = self.comp.poly.eval_pw(pw);
+    /// constraint evaluated there (the same floats); the gradient only if asked.
+    pub fn eval_pw(&self, pw: &crate::constraints::PowTable, grad: Option<&mut [f64]>) -> f64 {
+        let (p, mut grad) = match grad {
+            Some(g) => (self.comp.poly.eval_grad_pw(pw, g), Some(g)),
+            None => (self.comp.poly.eval_pw(pw), None),
+        };
         let r = self.comp.radius + self.offset;
-        match self.kind {
-            LimitKind::PositionUpper => p + r,
-            LimitKind::PositionLower => {
-                grad.iter_mut().for_each(|g| *g = -*g);
-                -p + r
-            }
-            LimitKind::Velocity | LimitKind::Torque => {
-                let s = p.signum();
-                grad.iter_mut().for_each(|g| *g *= s);
-                p.abs() + r
-            }
+        let (value, sign) = match self.kind {
+            LimitKind::PositionUpper => (p + r, None),
+            LimitKind::PositionLower => (-p + r, Some(-1.0)),
+            LimitKind::Velocity | LimitKind::Torque => (p.abs() + r, Some(p.signum())),
+        };
+        if let (Some(s), Some(g)) = (sign, grad.as_deref_mut()) {
+            g.iter_mut().for_each(|x| *x *= s);
         }
+        value
     }
 
     /// Rigorous upper bound at `k`.

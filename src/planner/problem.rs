@@ -145,15 +145,16 @@ impl PlanningProblem {
         }
         let mut lg = vec![0.0; n];
         for l in self.watched_limits.iter().map(|&i| &self.limits[i]) {
-            if values.is_some() || wants(row) {
-                let v = l.eval_pw(&pw, &mut lg);
+            let want = wants(row);
+            if values.is_some() || want {
+                let v = l.eval_pw(&pw, want.then_some(&mut lg[..]));
                 // Torque limits in N·m, the rest in rad or rad/s: scale torques
                 // to the same order as the others for the penalty.
                 let scale = if l.kind == LimitKind::Torque { 0.1 } else { 1.0 };
                 if let Some(vals) = values.as_deref_mut() {
                     vals[row] = scale * v + m;
                 }
-                if wants(row) {
+                if want {
                     lg.iter_mut().for_each(|g| *g *= scale);
                     on_grad(row, &lg);
                 }
