@@ -41,6 +41,21 @@ fn step_down(x: f64) -> f64 {
     f64::from_bits(if x.is_nan() || x == f64::NEG_INFINITY { b } else { r })
 }
 
+/// [`step_up`] for `x ≥ 0` (including `−0`): there the float after `x` is
+/// the next bit pattern of `|x|`, so one mask, one add and one compare do
+/// (`+∞` and NaN are kept). Bit for bit `f64::next_up` on `x ≥ −0`; on a
+/// negative `x` it gives `next_up(|x|) > x`, still an upper bound, only loose.
+#[inline(always)]
+fn step_up_nonneg(x: f64) -> f64 {
+    const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
+    let b = x.to_bits() & !(1u64 << 63);
+    if b >= INF_BITS {
+        x
+    } else {
+        f64::from_bits(b + 1)
+    }
+}
+
 #[inline]
 pub fn down(x: f64) -> f64 {
     step_down(x)
@@ -59,6 +74,28 @@ pub fn add_down(a: f64, b: f64) -> f64 {
 #[inline]
 pub fn add_up(a: f64, b: f64) -> f64 {
     step_up(a + b)
+}
+
+/// Upper bound of `a + b` for magnitudes `a, b ≥ 0`: bit for bit
+/// [`add_up`] there, and cheaper (sums of magnitudes are most of the
+/// rounding in set arithmetic). Any other input still gets an upper bound.
+#[inline]
+pub fn add_up_nonneg(a: f64, b: f64) -> f64 {
+    debug_assert!(!(a < 0.0 || b < 0.0), "add_up_nonneg({a}, {b})");
+    step_up_nonneg(a + b)
+}
+
+/// Upper bound of `a·b` for magnitudes `a, b ≥ 0`: bit for bit [`mul_up`]
+/// there (a zero factor gives exactly 0). Any other input: as [`mul_up`]
+/// when the product is `≥ 0`, otherwise still an upper bound.
+#[inline]
+pub fn mul_up_nonneg(a: f64, b: f64) -> f64 {
+    debug_assert!(!(a < 0.0 || b < 0.0), "mul_up_nonneg({a}, {b})");
+    if a == 0.0 || b == 0.0 {
+        0.0
+    } else {
+        step_up_nonneg(a * b)
+    }
 }
 
 #[inline]
@@ -165,7 +202,7 @@ pub fn dot_error_up(abs_sum: f64, depth: usize, products: usize) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{step_down, step_up};
+    use super::{add_up, add_up_nonneg, mul_up, mul_up_nonneg, step_down, step_up};
 
     /// The branch-free steps agree bit for bit with the standard library's
     /// `next_up`/`next_down` (NaN stays NaN).
@@ -190,5 +227,31 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 1_000_000);
+    }
+
+    /// On magnitudes (`≥ 0`, including `−0`, subnormals, `MAX` and `+∞`) the
+    /// cheaper sum and product round exactly as `add_up` and `mul_up`.
+    #[test]
+    fn nonneg_sum_and_product_equal_the_general_ones_on_magnitudes() {
+        let special = [0.0, -0.0, f64::from_bits(1), f64::MIN_POSITIVE, 0.5, 1.0, f64::EPSILON, 1e300, f64::MAX, f64::INFINITY];
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut checked = 0;
+        for _ in 0..400_000 {
+            let pick = |r: u64| if r % 8 == 0 { special[(r / 8) as usize % special.len()] } else { f64::from_bits(r >> 1) };
+            let (a, b) = (pick(next()), pick(next()));
+            if a.is_nan() || b.is_nan() {
+                continue;
+            }
+            assert_eq!(add_up_nonneg(a, b).to_bits(), add_up(a, b).to_bits(), "add {a:e} {b:e}");
+            assert_eq!(mul_up_nonneg(a, b).to_bits(), mul_up(a, b).to_bits(), "mul {a:e} {b:e}");
+            checked += 1;
+        }
+        assert!(checked > 300_000, "only {checked} pairs checked");
     }
 }

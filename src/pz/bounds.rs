@@ -4,7 +4,7 @@
 
 use super::exponent::all_even;
 use super::Pz;
-use crate::interval::round::{add_up, sub_down};
+use crate::interval::round::{add_up, add_up_nonneg, sub_down};
 use crate::interval::Interval;
 
 impl<const N: usize> Pz<N> {
@@ -29,15 +29,15 @@ impl<const N: usize> Pz<N> {
             if all_even(self.row(i)) {
                 for k in 0..N {
                     if g[k] > 0.0 {
-                        up[k] = add_up(up[k], g[k]);
+                        up[k] = add_up_nonneg(up[k], g[k]);
                     } else {
-                        down[k] = add_up(down[k], -g[k]);
+                        down[k] = add_up_nonneg(down[k], -g[k]);
                     }
                 }
             } else {
                 for k in 0..N {
-                    up[k] = add_up(up[k], g[k].abs());
-                    down[k] = add_up(down[k], g[k].abs());
+                    up[k] = add_up_nonneg(up[k], g[k].abs());
+                    down[k] = add_up_nonneg(down[k], g[k].abs());
                 }
             }
         }

@@ -3,17 +3,18 @@
 //! [`Bilinear`] maps, each with a round-to-nearest kernel and an upward-rounded
 //! kernel on magnitudes that bounds it (`|B(a, b)| ≤ B_abs(|a|, |b|)` entrywise).
 
-use crate::interval::round::{add_up, mul_up};
+use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
 
 #[inline]
 pub(crate) fn abs<const N: usize>(a: &[f64; N]) -> [f64; N] {
     a.map(f64::abs)
 }
 
-/// `a + b` entrywise, rounded up (for non-negative magnitude bounds).
+/// `a + b` entrywise, rounded up, for non-negative magnitude bounds (every
+/// caller's case; see [`add_up_nonneg`]).
 #[inline]
 pub(crate) fn add_up_n<const N: usize>(a: &[f64; N], b: &[f64; N]) -> [f64; N] {
-    std::array::from_fn(|k| add_up(a[k], b[k]))
+    std::array::from_fn(|k| add_up_nonneg(a[k], b[k]))
 }
 
 /// Squared Euclidean norm of a coefficient (ordering and thresholds only; not a bound).
@@ -42,7 +43,7 @@ impl<const N: usize> Bilinear<1, N, N> for ScalarLeft {
         b.map(|x| a[0] * x)
     }
     fn apply_abs_up(a: &[f64; 1], b: &[f64; N]) -> [f64; N] {
-        b.map(|x| mul_up(a[0], x))
+        b.map(|x| mul_up_nonneg(a[0], x))
     }
 }
 
@@ -56,7 +57,7 @@ impl Bilinear<9, 3, 3> for MatVec {
     }
     fn apply_abs_up(m: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
         std::array::from_fn(|i| {
-            add_up(add_up(mul_up(m[3 * i], v[0]), mul_up(m[3 * i + 1], v[1])), mul_up(m[3 * i + 2], v[2]))
+            add_up_nonneg(add_up_nonneg(mul_up_nonneg(m[3 * i], v[0]), mul_up_nonneg(m[3 * i + 1], v[1])), mul_up_nonneg(m[3 * i + 2], v[2]))
         })
     }
 }
@@ -70,7 +71,7 @@ impl Bilinear<9, 3, 3> for MatTVec {
         std::array::from_fn(|i| m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2])
     }
     fn apply_abs_up(m: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
-        std::array::from_fn(|i| add_up(add_up(mul_up(m[i], v[0]), mul_up(m[3 + i], v[1])), mul_up(m[6 + i], v[2])))
+        std::array::from_fn(|i| add_up_nonneg(add_up_nonneg(mul_up_nonneg(m[i], v[0]), mul_up_nonneg(m[3 + i], v[1])), mul_up_nonneg(m[6 + i], v[2])))
     }
 }
 
@@ -88,7 +89,7 @@ impl Bilinear<9, 9, 9> for MatMat {
     fn apply_abs_up(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
         std::array::from_fn(|k| {
             let (i, j) = (k / 3, k % 3);
-            add_up(add_up(mul_up(a[3 * i], b[j]), mul_up(a[3 * i + 1], b[3 + j])), mul_up(a[3 * i + 2], b[6 + j]))
+            add_up_nonneg(add_up_nonneg(mul_up_nonneg(a[3 * i], b[j]), mul_up_nonneg(a[3 * i + 1], b[3 + j])), mul_up_nonneg(a[3 * i + 2], b[6 + j]))
         })
     }
 }
@@ -103,9 +104,9 @@ impl Bilinear<3, 3, 3> for Cross {
     }
     fn apply_abs_up(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
         [
-            add_up(mul_up(a[1], b[2]), mul_up(a[2], b[1])),
-            add_up(mul_up(a[2], b[0]), mul_up(a[0], b[2])),
-            add_up(mul_up(a[0], b[1]), mul_up(a[1], b[0])),
+            add_up_nonneg(mul_up_nonneg(a[1], b[2]), mul_up_nonneg(a[2], b[1])),
+            add_up_nonneg(mul_up_nonneg(a[2], b[0]), mul_up_nonneg(a[0], b[2])),
+            add_up_nonneg(mul_up_nonneg(a[0], b[1]), mul_up_nonneg(a[1], b[0])),
         ]
     }
 }
@@ -119,6 +120,6 @@ impl Bilinear<3, 3, 1> for Dot {
         [a[0] * b[0] + a[1] * b[1] + a[2] * b[2]]
     }
     fn apply_abs_up(a: &[f64; 3], b: &[f64; 3]) -> [f64; 1] {
-        [add_up(add_up(mul_up(a[0], b[0]), mul_up(a[1], b[1])), mul_up(a[2], b[2]))]
+        [add_up_nonneg(add_up_nonneg(mul_up_nonneg(a[0], b[0]), mul_up_nonneg(a[1], b[1])), mul_up_nonneg(a[2], b[2]))]
     }
 }

@@ -36,9 +36,11 @@ pub fn product_with_cutoff<const A: usize, const B: usize, const O: usize, Op: B
     let mp = p.coeffs.iter().map(max_abs).fold(max_abs(&p.center), f64::max);
     let mq = q.coeffs.iter().map(max_abs).fold(max_abs(&q.center), f64::max);
     let cutoff = rel_cutoff * Op::TERMS as f64 * mp * mq;
-    // Order q's monomials by decreasing magnitude (a permutation: exact).
+    // Order q's monomials by decreasing magnitude (a permutation: exact),
+    // each magnitude computed once.
+    let unsorted: Vec<f64> = q.coeffs.iter().map(max_abs).collect();
     let mut order: Vec<usize> = (0..q.len()).collect();
-    order.sort_unstable_by(|&a, &b| max_abs(&q.coeffs[b]).total_cmp(&max_abs(&q.coeffs[a])));
+    order.sort_unstable_by(|&a, &b| unsorted[b].total_cmp(&unsorted[a]));
     let wq = q.words();
     let mut rows = Vec::with_capacity(q.rows.len());
     let mut coeffs = Vec::with_capacity(q.len());
@@ -52,7 +54,7 @@ pub fn product_with_cutoff<const A: usize, const B: usize, const O: usize, Op: B
     for j in (0..qs.len()).rev() {
         suffix[j] = add_up_n(&suffix[j + 1], &abs(&qs.coeffs[j]));
     }
-    let mags: Vec<f64> = qs.coeffs.iter().map(max_abs).collect();
+    let mags: Vec<f64> = order.iter().map(|&j| unsorted[j]).collect();
     let cut: Vec<usize> = p
         .coeffs
         .iter()

@@ -13,7 +13,7 @@ use super::coeff::{abs, norm_sq};
 use super::exponent::{all_even, lane};
 
 use super::{IndetKind, Pz};
-use crate::interval::round::{add_up, dot_error_up, mul_up};
+use crate::interval::round::{add_up, add_up_nonneg, dot_error_up, mul_up_nonneg};
 
 /// Parameters of [`Pz::reduce`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,6 +29,17 @@ pub struct ReduceOptions {
 impl Default for ReduceOptions {
     fn default() -> Self {
         ReduceOptions { threshold: 0.0, max_monomials: usize::MAX, max_degree: super::MAX_DEGREE }
+    }
+}
+
+/// Is the row linear in one tracking indeterminate: a single set bit in all
+/// its words, at the bottom of a tracking lane (exponent 1)?
+#[inline]
+fn linear_in_one_tracking(row: &[u64], tr_mask: &[u64]) -> bool {
+    let mut nonzero = row.iter().zip(tr_mask).filter(|(r, _)| **r != 0);
+    match (nonzero.next(), nonzero.next()) {
+        (Some((&r, &m)), None) => r & (r - 1) == 0 && r & !m == 0 && r.trailing_zeros() % 8 == 0,
+        _ => false,
     }
 }
 
@@ -86,12 +97,14 @@ impl<const N: usize> Pz<N> {
                 }
                 let row = self.row(i);
                 let k_only = row.iter().zip(&k_mask).all(|(r, m)| r & !m == 0);
-                // Linear in one tracking indeterminate: the row is a single set
-                // bit, at the bottom of a tracking lane (exponent 1).
-                let tracking_linear = row.iter().map(|r| r.count_ones()).sum::<u32>() == 1
-                    && row.iter().zip(&tr_mask).all(|(r, m)| r & !m == 0)
-                    && row.iter().all(|r| *r == 0 || r.trailing_zeros() % 8 == 0);
-                candidates.push((if k_only { 2 } else if tracking_linear { 1 } else { 0 }, norms[i], i as u32));
+                let tier = if k_only {
+                    2
+                } else if linear_in_one_tracking(row, &tr_mask) {
+                    1
+                } else {
+                    0
+                };
+                candidates.push((tier, norms[i], i as u32));
             }
             // Lowest tier first, then smallest norm first: partition so the
             // first `kept − cap` entries are the ones to fold.
@@ -138,12 +151,12 @@ impl<const N: usize> Pz<N> {
                 for k in 0..N {
                     let half = 0.5 * g[k];
                     center[k] += half;
-                    shift_mag[k] = add_up(shift_mag[k], half.abs());
-                    rem[k] = add_up(rem[k], mul_up(0.5, g[k].abs()));
+                    shift_mag[k] = add_up_nonneg(shift_mag[k], half.abs());
+                    rem[k] = add_up_nonneg(rem[k], mul_up_nonneg(0.5, g[k].abs()));
                 }
             } else {
                 for k in 0..N {
-                    rem[k] = add_up(rem[k], g[k].abs());
+                    rem[k] = add_up_nonneg(rem[k], g[k].abs());
                 }
             }
         }

@@ -17,7 +17,7 @@
 //! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
 
 use crate::constraints::{k_factors, KPoly, KPolys};
-use crate::interval::round::add_up;
+use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
 use crate::model::Model;
 use crate::pz::Pz;
 use crate::spatial::{Mat3, Vec3, IDENTITY};
@@ -60,7 +60,7 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
                 if g[c].abs() >= CENTRE_FOLD_BELOW {
                     centre[c].push_term(&m, g[c]);
                 } else {
-                    small[c] = add_up(small[c], g[c].abs());
+                    small[c] = add_up_nonneg(small[c], g[c].abs());
                 }
             }
         } else {
@@ -69,7 +69,7 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
     }
     let r = p.remainder();
     for c in 0..3 {
-        let rc = add_up(r[c], small[c]);
+        let rc = add_up_nonneg(r[c], small[c]);
         if rc > 0.0 {
             let mut e = [0.0; 3];
             e[c] = rc;
@@ -84,16 +84,21 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
 pub const CENTRE_FOLD_BELOW: f64 = 1e-5;
 
 /// Keep the `max` largest generators, box the rest (exact upper sums per axis).
-fn box_excess(mut gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
+fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     if gens.len() <= max {
         return gens;
     }
     let keep = max.saturating_sub(3);
-    gens.sort_by(|a, b| (b[0].abs() + b[1].abs() + b[2].abs()).total_cmp(&(a[0].abs() + a[1].abs() + a[2].abs())));
+    // Largest first, ties in their original order (a stable sort: its result
+    // is unique), each generator's size computed once.
+    let size: Vec<f64> = gens.iter().map(|g| g[0].abs() + g[1].abs() + g[2].abs()).collect();
+    let mut order: Vec<usize> = (0..gens.len()).collect();
+    order.sort_by(|&a, &b| size[b].total_cmp(&size[a]));
+    let mut gens: Vec<Vec3> = order.iter().map(|&i| gens[i]).collect();
     let mut boxed = [0.0f64; 3];
     for g in &gens[keep..] {
         for c in 0..3 {
-            boxed[c] = add_up(boxed[c], g[c].abs());
+            boxed[c] = add_up_nonneg(boxed[c], g[c].abs());
         }
     }
     gens.truncate(keep);
@@ -169,7 +174,7 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         let mut err = [0.0f64; 3];
         for g in &gens {
             for c in 0..3 {
-                err[c] = add_up(err[c], crate::interval::round::mul_up(2.0 * crate::interval::round::UNIT_ROUNDOFF, g[c].abs()));
+                err[c] = add_up_nonneg(err[c], mul_up_nonneg(2.0 * crate::interval::round::UNIT_ROUNDOFF, g[c].abs()));
             }
         }
         for c in 0..3 {
