@@ -57,6 +57,17 @@ impl Interval {
         Interval { lo, hi }
     }
 
+    /// Constructor for the ends of a sum, difference or product of valid
+    /// intervals, which are never NaN: a lower end is never `+∞` and an
+    /// upper end never `−∞` (`step_down` never returns `+∞`, `step_up` never
+    /// `−∞`), so `∞ − ∞` cannot arise, and `0·∞` is excluded by `mul_down`
+    /// and `mul_up`. [`Interval::from_rounded`]'s NaN test would never fire.
+    #[inline(always)]
+    fn from_ends_of_arithmetic(lo: f64, hi: f64) -> Self {
+        debug_assert!(!lo.is_nan() && !hi.is_nan() && lo <= hi, "interval arithmetic produced [{lo}, {hi}]");
+        Interval { lo, hi }
+    }
+
     /// The degenerate interval `[x, x]`.
     ///
     /// # Panics
@@ -206,7 +217,15 @@ impl Interval {
 
     /// `self · s` for a float `s` (rounded outward).
     pub fn scale(self, s: f64) -> Self {
-        self * Interval::point(s)
+        // `self · [s, s]` by the sign case analysis, whose cases collapse for
+        // a point factor: the same ends in the same roundings, either operand
+        // order (proof: interval_arithmetic.md, I2).
+        assert!(s.is_finite(), "Interval::scale by a non-finite {s}");
+        if s >= 0.0 {
+            Interval::from_ends_of_arithmetic(mul_down(self.lo, s), mul_up(self.hi, s))
+        } else {
+            Interval::from_ends_of_arithmetic(mul_down(self.hi, s), mul_up(self.lo, s))
+        }
     }
 }
 
@@ -264,7 +283,7 @@ impl Add for Interval {
     type Output = Interval;
     #[inline]
     fn add(self, rhs: Interval) -> Interval {
-        Interval::from_rounded(add_down(self.lo, rhs.lo), add_up(self.hi, rhs.hi))
+        Interval::from_ends_of_arithmetic(add_down(self.lo, rhs.lo), add_up(self.hi, rhs.hi))
     }
 }
 
@@ -272,14 +291,17 @@ impl Sub for Interval {
     type Output = Interval;
     #[inline]
     fn sub(self, rhs: Interval) -> Interval {
-        Interval::from_rounded(sub_down(self.lo, rhs.hi), sub_up(self.hi, rhs.lo))
+        Interval::from_ends_of_arithmetic(sub_down(self.lo, rhs.hi), sub_up(self.hi, rhs.lo))
     }
 }
 
 impl Mul for Interval {
     type Output = Interval;
     /// Case analysis on the signs (two products in all but the mixed case).
-    #[inline]
+    /// Inlined at every call site, so that each site's branches are
+    /// predicted on their own (a shared copy mispredicts on thin intervals
+    /// of mixed signs).
+    #[inline(always)]
     fn mul(self, rhs: Interval) -> Interval {
         let (a, b, c, d) = (self.lo, self.hi, rhs.lo, rhs.hi);
         let (lo, hi) = if a >= 0.0 {
@@ -305,7 +327,7 @@ impl Mul for Interval {
         } else {
             (mul_down(a, d).min(mul_down(b, c)), mul_up(a, c).max(mul_up(b, d)))
         };
-        Interval::from_rounded(lo, hi)
+        Interval::from_ends_of_arithmetic(lo, hi)
     }
 }
 

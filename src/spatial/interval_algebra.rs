@@ -11,6 +11,13 @@ fn iv(x: f64) -> Interval {
     Interval::point(x)
 }
 
+/// `c · v` for a constant row `c`: `Σ_k [c_k, c_k] · v_k` in the order of
+/// `IMat3::mul_vec`, each product by [`Interval::scale`] (the same ends).
+#[inline]
+fn const_row_times(c: Vec3, v: &IVec3) -> Interval {
+    v.0[0].scale(c[0]) + v.0[1].scale(c[1]) + v.0[2].scale(c[2])
+}
+
 impl Algebra for Intervals {
     type S = Interval;
     type V = IVec3;
@@ -26,7 +33,7 @@ impl Algebra for Intervals {
         *a * *b
     }
     fn s_scale(&self, a: &Interval, k: f64) -> Interval {
-        *a * iv(k)
+        a.scale(k)
     }
     fn v_const(&self, v: Vec3) -> IVec3 {
         IVec3::from_f64(v)
@@ -47,10 +54,10 @@ impl Algebra for Intervals {
         v.scale(*s)
     }
     fn s_times_const_v(&self, s: &Interval, v: Vec3) -> IVec3 {
-        IVec3(v.map(|x| *s * iv(x)))
+        IVec3(v.map(|x| s.scale(x)))
     }
     fn v_dot_const(&self, v: &IVec3, a: Vec3) -> Interval {
-        v.dot(IVec3::from_f64(a))
+        v.0[0].scale(a[0]) + v.0[1].scale(a[1]) + v.0[2].scale(a[2])
     }
     fn m_vec(&self, m: &IMat3, v: &IVec3) -> IVec3 {
         m.mul_vec(*v)
@@ -59,19 +66,22 @@ impl Algebra for Intervals {
         m.transpose().mul_vec(*v)
     }
     fn const_m_vec(&self, c: &Mat3, v: &IVec3) -> IVec3 {
-        IMat3::from_f64(*c).mul_vec(*v)
+        IVec3(std::array::from_fn(|i| const_row_times(c[i], v)))
     }
     fn const_mt_vec(&self, c: &Mat3, v: &IVec3) -> IVec3 {
-        IMat3::from_f64(*c).transpose().mul_vec(*v)
+        IVec3(std::array::from_fn(|i| const_row_times([c[0][i], c[1][i], c[2][i]], v)))
     }
     fn rotation(&self, axis: Vec3, q: &Interval, _joint: usize) -> IMat3 {
-        let k = IMat3::skew(IVec3::from_f64(axis));
-        let k2 = k.mul_mat(k);
+        // Rodrigues with K = axis^× (a point matrix): K² and s·K scale by
+        // K's floats, the same ends as the products with its point intervals.
+        let [x, y, z] = axis;
+        let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
+        let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));
         let (s, c) = q.sin_cos();
         let mut r = IMat3::IDENTITY + k2;
         for i in 0..3 {
             for j in 0..3 {
-                r.0[i][j] = r.0[i][j] + s * k.0[i][j] - c * k2.0[i][j];
+                r.0[i][j] = r.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j];
             }
         }
         r
@@ -84,5 +94,70 @@ impl Algebra for Intervals {
     }
     fn m_param(&self, m: &IMat3) -> IMat3 {
         *m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The constant operations by `Interval::scale` give the same ends, bit
+    /// for bit, as the general interval products with point intervals they
+    /// replace (random signs, zeros of both signs, thin and wide intervals).
+    #[test]
+    fn constant_operations_equal_the_products_with_point_intervals() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut float = move || {
+            let r = next();
+            match r % 7 {
+                0 => 0.0,
+                1 => -0.0,
+                2 => 1.0,
+                _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((r % 5) as i32 - 2),
+            }
+        };
+        let same = |a: Interval, b: Interval| a.lo().to_bits() == b.lo().to_bits() && a.hi().to_bits() == b.hi().to_bits();
+        let alg = Intervals;
+        let mut checked = 0;
+        for _ in 0..20_000 {
+            let mut interval = || {
+                let (x, y) = (float(), float());
+                Interval::new(x.min(y), x.max(y)).unwrap()
+            };
+            let v = IVec3([interval(), interval(), interval()]);
+            let s = interval();
+            let c: Mat3 = std::array::from_fn(|_| std::array::from_fn(|_| float()));
+            let a: Vec3 = std::array::from_fn(|_| float());
+            let m = IMat3::from_f64(c);
+            for i in 0..3 {
+                assert!(same(alg.const_m_vec(&c, &v).0[i], m.mul_vec(v).0[i]));
+                assert!(same(alg.const_mt_vec(&c, &v).0[i], m.transpose().mul_vec(v).0[i]));
+                assert!(same(alg.s_times_const_v(&s, a).0[i], s * Interval::point(a[i])));
+                assert!(same(v.0[i].scale(a[i]), Interval::point(a[i]) * v.0[i]));
+            }
+            assert!(same(alg.v_dot_const(&v, a), v.dot(IVec3::from_f64(a))));
+            assert!(same(alg.s_scale(&s, a[0]), s * Interval::point(a[0])));
+            // Rodrigues as before: K and K² as interval products of points.
+            let axis = [a[0], a[1], a[2]];
+            let k = IMat3::skew(IVec3::from_f64(axis));
+            let k2 = k.mul_mat(k);
+            let (sn, cs) = s.sin_cos();
+            let mut r = IMat3::IDENTITY + k2;
+            for i in 0..3 {
+                for j in 0..3 {
+                    r.0[i][j] = r.0[i][j] + sn * k.0[i][j] - cs * k2.0[i][j];
+                }
+            }
+            let got = alg.rotation(axis, &s, 0);
+            assert!((0..9).all(|e| same(got.0[e / 3][e % 3], r.0[e / 3][e % 3])));
+            checked += 1;
+        }
+        assert_eq!(checked, 20_000);
     }
 }
