@@ -158,7 +158,10 @@ impl<const N: usize> MonoAcc<N> {
                 return;
             }
             let i = idx as usize;
-            if self.rows[i * w..(i + 1) * w] == *key {
+            // Word by word: with `w` a constant of the caller this unrolls,
+            // where a slice comparison would call `bcmp`.
+            let row = &self.rows[i * w..(i + 1) * w];
+            if (0..w).all(|t| row[t] == key[t]) {
                 self.merged = true;
                 let acc = &mut self.coeffs[i];
                 for k in 0..N {
