@@ -21,5 +21,7 @@ pub mod experiment;
 pub mod report;
 pub mod soundness;
 pub mod cli;
+#[cfg(test)]
+mod test_rng;
 
 pub use error::{Error, ErrorKind, Result};

@@ -209,14 +209,9 @@ mod tests {
     #[test]
     fn steps_equal_the_standard_next_up_and_next_down() {
         let special = [0.0, -0.0, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, f64::from_bits(1), -f64::from_bits(1), f64::MAX, f64::MIN, f64::INFINITY, f64::NEG_INFINITY, 1.0, -1.0, f64::EPSILON];
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
         let mut checked = 0;
-        let random = std::iter::repeat_with(|| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            f64::from_bits(state)
-        });
+        let mut next = crate::test_rng::xorshift64(0x9E37_79B9_7F4A_7C15);
+        let random = std::iter::repeat_with(|| f64::from_bits(next()));
         for x in special.into_iter().chain(random.take(1_000_000)) {
             if x.is_nan() {
                 assert!(step_up(x).is_nan() && step_down(x).is_nan());
@@ -234,13 +229,7 @@ mod tests {
     #[test]
     fn nonneg_sum_and_product_equal_the_general_ones_on_magnitudes() {
         let special = [0.0, -0.0, f64::from_bits(1), f64::MIN_POSITIVE, 0.5, 1.0, f64::EPSILON, 1e300, f64::MAX, f64::INFINITY];
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::test_rng::xorshift64(0x2545_F491_4F6C_DD1D);
         let mut checked = 0;
         for _ in 0..400_000 {
             let pick = |r: u64| if r % 8 == 0 { special[(r / 8) as usize % special.len()] } else { f64::from_bits(r >> 1) };

@@ -106,13 +106,7 @@ mod tests {
     /// replace (random signs, zeros of both signs, thin and wide intervals).
     #[test]
     fn constant_operations_equal_the_products_with_point_intervals() {
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::test_rng::xorshift64(0x9E37_79B9_7F4A_7C15);
         let mut float = move || {
             let r = next();
             match r % 7 {
