@@ -78,13 +78,8 @@ impl Algebra for Intervals {
         let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
         let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));
         let (s, c) = q.sin_cos();
-        let mut r = IMat3::IDENTITY + k2;
-        for i in 0..3 {
-            for j in 0..3 {
-                r.0[i][j] = r.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j];
-            }
-        }
-        r
+        let base = IMat3::IDENTITY + k2;
+        IMat3(std::array::from_fn(|i| std::array::from_fn(|j| base.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j])))
     }
     fn s_param(&self, x: Interval) -> Interval {
         x
