@@ -214,3 +214,51 @@ fn interval_mass_matrix_encloses_float_mass_matrix() {
     }
     tally.finish(10_000);
 }
+
+/// One forward kinematics for several parameter sets gives, bit for bit, what
+/// each set's own RNEA gives (intervals and floats; models that differ in
+/// armature and damping), and models with other kinematics are refused.
+#[test]
+fn shared_kinematics_rnea_equals_each_rnea_alone() {
+    use waitr::dynamics::rnea_shared_kinematics;
+    let model = builtin();
+    let mut bare = model.clone();
+    for j in &mut bare.joints {
+        j.armature = 0.0;
+        j.damping = 0.0;
+    }
+    let n = model.dof();
+    let (box_iv, nominal_iv) = (model.interval_params(&Intervals), model.nominal_params(&Intervals));
+    let nominal_f = model.nominal_params(&Float);
+    let same = |a: &Interval, b: &Interval| a.lo().to_bits() == b.lo().to_bits() && a.hi().to_bits() == b.hi().to_bits();
+    let mut r = rng(7);
+    let mut checked = 0;
+    for _ in 0..200 {
+        let (q, qd, qa, qdd) = (random_state(&mut r, n, 3.0), random_state(&mut r, n, 1.5), random_state(&mut r, n, 1.5), random_state(&mut r, n, 2.0));
+        let pt = |v: &[f64]| -> Vec<Interval> { v.iter().map(|&x| Interval::point(x)).collect() };
+        let (iq, iqd, iqa, iqdd) = (pt(&q), pt(&qd), pt(&qa), pt(&qdd));
+        let input = RneaInput { q: &iq, qd: &iqd, qd_aux: Some(&iqa), qdd: &iqdd, gravity: true };
+        let runs = [(&bare, box_iv.as_slice()), (&model, nominal_iv.as_slice()), (&model, box_iv.as_slice())];
+        let shared = rnea_shared_kinematics(&Intervals, &runs, &input);
+        for ((m, p), out) in runs.iter().zip(&shared) {
+            let alone = rnea(&Intervals, m, p, &input);
+            assert!(alone.tau.iter().zip(&out.tau).all(|(a, b)| same(a, b)));
+            let (fa, ma) = alone.contact.as_ref().expect("object");
+            let (fb, mb) = out.contact.as_ref().expect("object");
+            assert!((0..3).all(|k| same(&fa.0[k], &fb.0[k]) && same(&ma.0[k], &mb.0[k])));
+            checked += 1;
+        }
+        let input_f = RneaInput { q: &q, qd: &qd, qd_aux: Some(&qa), qdd: &qdd, gravity: true };
+        let shared_f = rnea_shared_kinematics(&Float, &[(&bare, nominal_f.as_slice()), (&model, nominal_f.as_slice())], &input_f);
+        for (m, out) in [&bare, &model].into_iter().zip(&shared_f) {
+            let alone = rnea(&Float, m, &nominal_f, &input_f);
+            assert!(alone.tau.iter().zip(&out.tau).all(|(a, b)| a.to_bits() == b.to_bits()));
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 200 * 5);
+    let mut moved = model.clone();
+    moved.joints[3].origin_translation[0] += 1e-3;
+    let refused = std::panic::catch_unwind(|| rnea_shared_kinematics(&Float, &[(&model, nominal_f.as_slice()), (&moved, nominal_f.as_slice())], &RneaInput { q: &[0.0; 7], qd: &[0.0; 7], qd_aux: None, qdd: &[0.0; 7], gravity: true }));
+    assert!(refused.is_err(), "models with other kinematics must be refused");
+}

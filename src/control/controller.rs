@@ -67,11 +67,10 @@ impl<'a> RobustController<'a> {
         let tau_nom = rnea(&Float, self.model, &self.nominal, &input).tau;
         let pt = |v: &[f64]| -> Vec<Interval> { v.iter().map(|&x| Interval::point(x)).collect() };
         let (iq, iqd, iqa, iqdd) = (pt(q), pt(qd), pt(&qd_a), pt(&qdd_a));
-        let rounding_ok = !check_rounding || {
-            let exact_nom = rnea(&Intervals, self.model, &self.nominal_iv, &RneaInput { q: &iq, qd: &iqd, qd_aux: Some(&iqa), qdd: &iqdd, gravity: true }).tau;
-            (0..n).all(|j| (exact_nom[j] - Interval::point(tau_nom[j])).mag() <= ROUNDING_ALLOWANCE)
-        };
-        let rho = self.mismatch.rho(&iq, &iqd, &iqa, &iqdd);
+        // ρ and, for the rounding check, the exact nominal torque's interval
+        // RNEA: the same state, so one forward kinematics serves both.
+        let (rho, exact_nom) = self.mismatch.rho_and_also(&iq, &iqd, &iqa, &iqdd, check_rounding.then_some((self.model, self.nominal_iv.as_slice())));
+        let rounding_ok = exact_nom.is_none_or(|exact_nom| (0..n).all(|j| (exact_nom[j] - Interval::point(tau_nom[j])).mag() <= ROUNDING_ALLOWANCE));
         let rho_norm = sqrt_up(rho.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))));
         let r_norm = r.iter().map(|x| x * x).sum::<f64>().sqrt();
         let g = self.bounds.gains;

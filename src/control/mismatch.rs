@@ -11,7 +11,7 @@
 //! by a fixed allowance that the controller checks at run time.
 //! Proof: `proofs/control_mismatch.md`.
 
-use crate::dynamics::{rnea, RneaInput};
+use crate::dynamics::{rnea_shared_kinematics, RneaInput};
 use crate::interval::{IMat3, IVec3, Interval};
 use crate::model::{BodyParams, Model};
 use crate::spatial::Intervals;
@@ -59,15 +59,27 @@ impl MismatchBound {
     /// Upper bounds `ρ_j ≥ |τ_j(x; Δ) − τ_nom,j(x)|` for every state `x` in the
     /// boxes and every `Δ` in the parameter box, including the rounding allowance.
     pub fn rho(&self, q: &[Interval], qd: &[Interval], qd_aux: &[Interval], qdd_aux: &[Interval]) -> Vec<f64> {
+        self.rho_and_also(q, qd, qd_aux, qdd_aux, None).0
+    }
+
+    /// [`MismatchBound::rho`] and, if asked, the interval RNEA of `also`
+    /// (a model with this model's kinematics, e.g. the nominal one) at the
+    /// same state, sharing the forward kinematics: each result is bit for
+    /// bit what its own RNEA gives.
+    pub fn rho_and_also(&self, q: &[Interval], qd: &[Interval], qd_aux: &[Interval], qdd_aux: &[Interval], also: Option<(&Model, &[BodyParams<Intervals>])>) -> (Vec<f64>, Option<Vec<Interval>>) {
         let input = RneaInput { q, qd, qd_aux: Some(qd_aux), qdd: qdd_aux, gravity: true };
-        let tau = match &self.fallback {
-            None => rnea(&Intervals, &self.linear_model, &self.deviation, &input).tau,
-            Some((full, nominal)) => {
-                let a = rnea(&Intervals, &self.full_model, full, &input).tau;
-                let b = rnea(&Intervals, &self.full_model, nominal, &input).tau;
-                a.iter().zip(&b).map(|(x, y)| *x - *y).collect()
-            }
+        let mut runs: Vec<(&Model, &[BodyParams<Intervals>])> = match &self.fallback {
+            None => vec![(&self.linear_model, &self.deviation)],
+            Some((full, nominal)) => vec![(&self.full_model, full), (&self.full_model, nominal)],
         };
-        tau.iter().map(|t| crate::interval::round::add_up(t.mag(), ROUNDING_ALLOWANCE)).collect()
+        let mine = runs.len();
+        runs.extend(also);
+        let mut out = rnea_shared_kinematics(&Intervals, &runs, &input);
+        let extra = (out.len() > mine).then(|| out.pop().expect("the extra run").tau);
+        let tau: Vec<Interval> = match &self.fallback {
+            None => out.swap_remove(0).tau,
+            Some(_) => out[0].tau.iter().zip(&out[1].tau).map(|(x, y)| *x - *y).collect(),
+        };
+        (tau.iter().map(|t| crate::interval::round::add_up(t.mag(), ROUNDING_ALLOWANCE)).collect(), extra)
     }
 }

@@ -13,4 +13,4 @@ pub use eigen_bound::{certify_eigen_bounds, interval_cholesky_succeeds, structur
 pub use eigen_cache::{eigen_bounds_cached, CacheStatus, EigenCertificate, BUILTIN_CACHE, FORMAT as EIGEN_FORMAT};
 pub use kinematics::{frame_poses, FramePose};
 pub use forward::{bias_forces, forward_dynamics, gravity_torques};
-pub use rnea::{object_wrench, object_wrench_and_rotations, rnea, RneaInput, RneaOutput};
+pub use rnea::{object_wrench, object_wrench_and_rotations, rnea, rnea_shared_kinematics, RneaInput, RneaOutput};

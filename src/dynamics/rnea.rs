@@ -58,23 +58,25 @@ fn to_parent<A: Algebra>(alg: &A, origin: &Mat3, rot: Option<&A::M>, v: &A::V) -
     alg.const_m_vec(origin, &w)
 }
 
-/// Rotations of every body's joint and the Newton–Euler force and moment of
-/// every body (forward pass).
+/// Rotations of every body's joint and, per parameter set, the Newton–Euler
+/// force and moment of every body (forward pass).
 struct Forward<A: Algebra> {
     rots: Vec<Option<A::M>>,
-    /// Per body, `None` where not requested.
-    forces: Vec<Option<(A::V, A::V)>>,
+    /// Per parameter set, per body; `None` where not requested.
+    forces: Vec<Vec<Option<(A::V, A::V)>>>,
 }
 
 #[track_caller]
-/// `all_forces = false` computes the Newton–Euler force and moment of the
-/// last body only (the object), which is all [`object_wrench`] needs.
-fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>, all_forces: bool) -> Forward<A> {
+/// The kinematics once, the forces for each of `sets` (the kinematics do not
+/// depend on the inertial parameters). `all_forces = false` computes the
+/// Newton–Euler force and moment of the last body only (the object), which is
+/// all [`object_wrench`] needs.
+fn forward_pass<A: Algebra>(alg: &A, model: &Model, sets: &[&[BodyParams<A>]], input: &RneaInput<'_, A::S>, all_forces: bool) -> Forward<A> {
     let n = model.dof();
     let bodies = n + model.has_object() as usize;
     assert!(input.q.len() == n && input.qd.len() == n && input.qdd.len() == n, "rnea: joint vectors must have {n} entries");
     assert!(input.qd_aux.is_none_or(|v| v.len() == n), "rnea: q̇_a must have {n} entries");
-    assert_eq!(params.len(), bodies, "rnea: one parameter set per body");
+    assert!(sets.iter().all(|params| params.len() == bodies), "rnea: one parameter set per body");
     let qd_aux = input.qd_aux.unwrap_or(input.qd);
     let same_aux = input.qd_aux.is_none();
 
@@ -82,7 +84,7 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], in
     let g = if input.gravity { model.gravity } else { [0.0; 3] };
     let mut prev = Motion::<A> { omega: zero.clone(), omega_aux: zero.clone(), omega_dot: zero, accel: alg.v_const(g) };
     let mut rots: Vec<Option<A::M>> = Vec::with_capacity(bodies);
-    let mut forces: Vec<Option<(A::V, A::V)>> = Vec::with_capacity(bodies);
+    let mut forces: Vec<Vec<Option<(A::V, A::V)>>> = sets.iter().map(|_| Vec::with_capacity(bodies)).collect();
 
     // Per body: its joint's constant origin (R, p), the rotation (None for
     // the fixed object joint), the axis and the joint rates.
@@ -115,17 +117,19 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], in
             }
             None => (w_in, wa_in, wd_in),
         };
-        let par = &params[b];
-        if all_forces || b + 1 == bodies {
-            let accel_com = alg.v_add(
-                &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
-                &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
-            );
-            let force = alg.v_scale(&par.mass, &accel_com);
-            let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
-            forces.push(Some((force, moment)));
-        } else {
-            forces.push(None);
+        for (params, out) in sets.iter().zip(&mut forces) {
+            let par = &params[b];
+            if all_forces || b + 1 == bodies {
+                let accel_com = alg.v_add(
+                    &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
+                    &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
+                );
+                let force = alg.v_scale(&par.mass, &accel_com);
+                let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
+                out.push(Some((force, moment)));
+            } else {
+                out.push(None);
+            }
         }
         rots.push(rot);
         prev = Motion { omega, omega_aux, omega_dot, accel };
@@ -141,10 +145,41 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], in
 /// not have one entry per body (arm links, then the object if present).
 #[track_caller]
 pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
+    let Forward { rots, mut forces } = forward_pass(alg, model, &[params], input, true);
+    backward_pass(alg, model, params, &rots, &forces.remove(0), input)
+}
+
+/// [`rnea`] at one input for several `(model, parameters)` runs whose models
+/// have the same kinematics (they may differ in armature and damping): the
+/// forward kinematics are computed once, so each output is, bit for bit, what
+/// [`rnea`] gives for that run alone.
+///
+/// # Panics
+/// As [`rnea`], if `runs` is empty, or if two models differ in a joint's
+/// origin or axis, the object's transform or gravity.
+#[track_caller]
+pub fn rnea_shared_kinematics<A: Algebra>(alg: &A, runs: &[(&Model, &[BodyParams<A>])], input: &RneaInput<'_, A::S>) -> Vec<RneaOutput<A>> {
+    let first = runs.first().expect("rnea_shared_kinematics: at least one run").0;
+    let same_kinematics = |m: &Model| {
+        m.gravity == first.gravity
+            && m.joints.len() == first.joints.len()
+            && m.joints.iter().zip(&first.joints).all(|(a, b)| a.origin_rotation == b.origin_rotation && a.origin_translation == b.origin_translation && a.axis == b.axis)
+            && match (&m.object, &first.object) {
+                (Some(a), Some(b)) => a.rotation == b.rotation && a.translation == b.translation,
+                (None, None) => true,
+                _ => false,
+            }
+    };
+    assert!(runs.iter().all(|(m, _)| same_kinematics(m)), "rnea_shared_kinematics: the models' kinematics differ");
+    let sets: Vec<&[BodyParams<A>]> = runs.iter().map(|(_, p)| *p).collect();
+    let Forward { rots, forces } = forward_pass(alg, first, &sets, input, true);
+    runs.iter().zip(&forces).map(|((model, params), f)| backward_pass(alg, model, params, &rots, f, input)).collect()
+}
+
+/// The backward pass of [`rnea`] from the forward pass's rotations and forces.
+fn backward_pass<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], rots: &[Option<A::M>], forces: &[Option<(A::V, A::V)>], input: &RneaInput<'_, A::S>) -> RneaOutput<A> {
     let n = model.dof();
     let bodies = n + model.has_object() as usize;
-    let Forward { rots, forces } = forward_pass(alg, model, params, input, true);
-    // Backward pass.
     let mut tau = vec![alg.s_const(0.0); n];
     let mut f_child: Option<A::V> = None;
     let mut n_child: Option<A::V> = None;
@@ -205,8 +240,8 @@ pub fn object_wrench<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>
 #[track_caller]
 pub fn object_wrench_and_rotations<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input: &RneaInput<'_, A::S>) -> ((A::V, A::V), Vec<A::M>) {
     assert!(model.has_object(), "object_wrench: the model has no object");
-    let Forward { forces, rots } = forward_pass(alg, model, params, input, false);
-    let (f, nn) = forces.last().and_then(|x| x.as_ref()).expect("object body");
+    let Forward { forces, rots } = forward_pass(alg, model, &[params], input, false);
+    let (f, nn) = forces[0].last().and_then(|x| x.as_ref()).expect("object body");
     let c = &params.last().expect("object parameters").com;
     let wrench = (f.clone(), alg.v_add(&alg.cross(c, f), nn));
     (wrench, rots.into_iter().flatten().collect())
