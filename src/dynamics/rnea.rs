@@ -160,12 +160,15 @@ pub fn rnea<A: Algebra>(alg: &A, model: &Model, params: &[BodyParams<A>], input:
 #[track_caller]
 pub fn rnea_shared_kinematics<A: Algebra>(alg: &A, runs: &[(&Model, &[BodyParams<A>])], input: &RneaInput<'_, A::S>) -> Vec<RneaOutput<A>> {
     let first = runs.first().expect("rnea_shared_kinematics: at least one run").0;
-    let same_kinematics = |m: &Model| {
-        m.gravity == first.gravity
-            && m.joints.len() == first.joints.len()
-            && m.joints.iter().zip(&first.joints).all(|(a, b)| a.origin_rotation == b.origin_rotation && a.origin_translation == b.origin_translation && a.axis == b.axis)
-            && match (&m.object, &first.object) {
-                (Some(a), Some(b)) => a.rotation == b.rotation && a.translation == b.translation,
+    // Bit patterns, not values: a −0 for a +0 could change a signed zero.
+    let v = |a: &Vec3, b: &Vec3| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let m = |a: &Mat3, b: &Mat3| a.iter().zip(b).all(|(x, y)| v(x, y));
+    let same_kinematics = |model: &Model| {
+        v(&model.gravity, &first.gravity)
+            && model.joints.len() == first.joints.len()
+            && model.joints.iter().zip(&first.joints).all(|(a, b)| m(&a.origin_rotation, &b.origin_rotation) && v(&a.origin_translation, &b.origin_translation) && v(&a.axis, &b.axis))
+            && match (&model.object, &first.object) {
+                (Some(a), Some(b)) => m(&a.rotation, &b.rotation) && v(&a.translation, &b.translation),
                 (None, None) => true,
                 _ => false,
             }
