@@ -10,7 +10,7 @@ use rand::Rng;
 use waitr::constraints::{BoxObstacle, CollisionConstraint};
 use waitr::control::{Gains, TrackingBounds};
 use waitr::model::{builtin, Model};
-use waitr::reach::{reach_iteration, ReachSettings};
+use waitr::reach::{reach_iteration, ReachSet, ReachSettings};
 use waitr::spatial::{mat_vec, Mat3, Vec3};
 use waitr::trajectory::{DesiredState, Plan};
 
@@ -50,6 +50,21 @@ fn boxes_intersect(ca: &Vec3, ga: &[Vec3; 3], cb: &Vec3, gb: &[Vec3; 3]) -> bool
     true
 }
 
+/// Tracking bounds of the built-in model's certified eigenvalue bounds
+/// (rounded outward), for tests that do not certify them again.
+fn builtin_bounds() -> TrackingBounds {
+    TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap()
+}
+
+/// One iteration's reachable sets with occupancy and without the input
+/// sets, over `n_t` intervals from `start`.
+fn swept_sets(model: &Model, tb: &TrackingBounds, start: &DesiredState, n_t: usize) -> ReachSet {
+    let mut s = ReachSettings::for_model(model);
+    s.plan.n_t = n_t;
+    s.input = false;
+    reach_iteration(model, start, &s, tb).unwrap()
+}
+
 #[test]
 fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
     let model = builtin();
@@ -65,10 +80,8 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
             qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
             qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
         };
-        let mut s = ReachSettings::for_model(&model);
-        s.plan.n_t = 16;
-        s.input = false;
-        let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+        let reach = swept_sets(&model, &tb, &start, 16);
+        let s = &reach.settings;
         // Obstacles scattered around the arm's reach.
         let obstacles: Vec<BoxObstacle> = (0..12)
             .map(|_| BoxObstacle::axis_aligned([r.gen_range(-0.8..0.8), r.gen_range(-0.8..0.8), r.gen_range(0.0..1.3)], [r.gen_range(0.01..0.15), r.gen_range(0.01..0.15), r.gen_range(0.01..0.15)]))
@@ -135,12 +148,7 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
 #[test]
 fn collision_gradient_matches_finite_differences_where_smooth() {
     let model = builtin();
-    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
-    let mut s = ReachSettings::for_model(&model);
-    s.plan.n_t = 4;
-    s.input = false;
-    let start = DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
-    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let reach = swept_sets(&model, &builtin_bounds(), &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), 4);
     let ob = BoxObstacle::axis_aligned([0.3, 0.2, 0.6], [0.05, 0.05, 0.05]);
     let mut r = rng(3);
     let mut checked = 0;
@@ -171,12 +179,8 @@ fn collision_gradient_matches_finite_differences_where_smooth() {
 #[test]
 fn collision_pruning_and_start_overlap() {
     let model = builtin();
-    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
-    let mut s = ReachSettings::for_model(&model);
-    s.plan.n_t = 8;
-    s.input = false;
     let q0 = vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0];
-    let reach = reach_iteration(&model, &DesiredState::at_rest(q0.clone()), &s, &tb).unwrap();
+    let reach = swept_sets(&model, &builtin_bounds(), &DesiredState::at_rest(q0.clone()), 8);
     // A far obstacle is pruned; one at the object's position is kept, and
     // overlapping the start is reported.
     let far = BoxObstacle::axis_aligned([5.0, 5.0, 5.0], [0.1, 0.1, 0.1]);
@@ -204,11 +208,7 @@ fn collision_pruning_and_start_overlap() {
 /// collision box, placed at `offset` from that box's swept centre.
 fn collision_set_beside_the_arm(offset: Vec3, half_extents: Vec3) -> waitr::constraints::CollisionSet {
     let model = builtin();
-    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
-    let mut s = ReachSettings::for_model(&model);
-    s.plan.n_t = 8;
-    s.input = false;
-    let reach = reach_iteration(&model, &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), &s, &tb).unwrap();
+    let reach = swept_sets(&model, &builtin_bounds(), &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), 8);
     let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
     let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + offset[0], c[1] + offset[1], c[2] + offset[2]], half_extents)).collect();
     waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles)
@@ -272,12 +272,8 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     // value must be the very float of the polynomial evaluated alone.
     use waitr::constraints::{ContactConstraint, PowTable};
     let model = builtin();
-    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
-    let mut s = ReachSettings::for_model(&model);
-    s.plan.n_t = 16;
-    s.input = false;
     let start = DesiredState { q: vec![0.3, -0.5, 0.2, -1.5, 0.1, 0.5, -0.2], qd: vec![0.2, -0.1, 0.15, 0.1, -0.2, 0.1, 0.05], qdd: vec![0.3; 7] };
-    let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+    let reach = swept_sets(&model, &builtin_bounds(), &start, 16);
     let mut r = rng(12);
     let (mut values, mut shared_terms) = (0usize, 0usize);
     for _ in 0..20 {

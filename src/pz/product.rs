@@ -33,12 +33,12 @@ pub fn product_with_cutoff<const A: usize, const B: usize, const O: usize, Op: B
     if rel_cutoff <= 0.0 || p.len() * q.len() < 1024 {
         return product_full::<A, B, O, Op>(p, q);
     }
-    let mp = p.coeffs.iter().map(max_abs).fold(max_abs(&p.center), f64::max);
-    let mq = q.coeffs.iter().map(max_abs).fold(max_abs(&q.center), f64::max);
-    let cutoff = rel_cutoff * Op::TERMS as f64 * mp * mq;
-    // Order q's monomials by decreasing magnitude (a permutation: exact),
-    // each magnitude computed once.
+    // Each of q's magnitudes is computed once: for its largest and its order.
     let unsorted: Vec<f64> = q.coeffs.iter().map(max_abs).collect();
+    let mp = p.coeffs.iter().map(max_abs).fold(max_abs(&p.center), f64::max);
+    let mq = unsorted.iter().copied().fold(max_abs(&q.center), f64::max);
+    let cutoff = rel_cutoff * Op::TERMS as f64 * mp * mq;
+    // Order q's monomials by decreasing magnitude (a permutation: exact).
     let mut order: Vec<usize> = (0..q.len()).collect();
     order.sort_unstable_by(|&a, &b| unsorted[b].total_cmp(&unsorted[a]));
     let wq = q.words();
