@@ -29,6 +29,9 @@ fn collision(c: &mut Criterion) {
             BoxObstacle::axis_aligned([c[0] + off[0], c[1] + off[1], c[2] + off[2]], [0.05, 0.04, 0.03])
         })
         .collect();
+    c.bench_function("reach: wrench + occupancy of the boxes the screen keeps near these 10 obstacles, 128 intervals", |b| {
+        b.iter(|| waitr::reach::reach_iteration_among(&model, black_box(&start), &with_occ, &tb, &obstacles).unwrap())
+    });
     c.bench_function("collision constraints: build for 10 obstacles x 11 boxes x 128 intervals", |b| {
         b.iter(|| r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).count())
     });

@@ -299,3 +299,106 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let boxes: usize = reach.intervals.iter().map(|iv| iv.occupancy.len()).sum();
     assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 5 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
 }
+
+/// Obstacles for one start: half scattered around the arm, half on the
+/// collision boxes at sampled configurations of the iteration (so that
+/// overlaps occur).
+fn obstacles_on_and_around(model: &Model, reach: &ReachSet, tb: &TrackingBounds, r: &mut impl Rng) -> Vec<BoxObstacle> {
+    let s = &reach.settings;
+    let mut obstacles: Vec<BoxObstacle> = (0..6).map(|_| BoxObstacle::axis_aligned([r.gen_range(-0.8..0.8), r.gen_range(-0.8..0.8), r.gen_range(0.0..1.3)], [r.gen_range(0.01..0.05); 3])).collect();
+    for _ in 0..6 {
+        let k: Vec<f64> = (0..model.dof()).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let (qd_, _, _) = Plan::new(reach.start.clone(), k, &s.plan).eval(r.gen_range(0.0..s.plan.t_f));
+        let e = ball(r, model.dof(), tb.eps_p, false);
+        let q: Vec<f64> = qd_.iter().zip(&e).map(|(a, b)| a - b).collect();
+        let b = &model.collision_boxes[r.gen_range(0..model.collision_boxes.len())];
+        let (_, p, rot) = poses(model, &q).into_iter().find(|(n, _, _)| *n == b.link).unwrap();
+        let w = mat_vec(&rot, &b.center);
+        let jitter: Vec3 = std::array::from_fn(|_| r.gen_range(-0.05..0.05));
+        obstacles.push(BoxObstacle::axis_aligned(std::array::from_fn(|c| p[c] + w[c] + jitter[c]), [r.gen_range(0.01..0.05), r.gen_range(0.01..0.05), r.gen_range(0.01..0.05)]));
+    }
+    obstacles
+}
+
+#[test]
+fn occupancy_screen_never_clears_a_box_that_meets_an_obstacle() {
+    // Sampled plans, times and tracking errors: every (box, obstacle) pair
+    // that the exact separating-axis test finds intersecting must be on a box
+    // the screen kept for that interval.
+    use waitr::reach::boxes_near_obstacles;
+    let model = builtin();
+    let tb = builtin_bounds();
+    let meets = Tally::new("occupancy_screen");
+    let mut r = rng(71);
+    let (mut cleared, mut boxes) = (0usize, 0usize);
+    for _ in 0..4 {
+        let start = DesiredState {
+            q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.0..0.5), r.gen_range(-1.0..1.0), r.gen_range(-2.0..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
+            qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
+            qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
+        };
+        let reach = swept_sets(&model, &tb, &start, 16);
+        let obstacles = obstacles_on_and_around(&model, &reach, &tb, &mut r);
+        let s = &reach.settings;
+        let near: Vec<Vec<bool>> = reach.intervals.iter().map(|iv| boxes_near_obstacles(&model, &iv.q.iter().map(|p| p.to_interval()).collect::<Vec<_>>(), &obstacles)).collect();
+        cleared += near.iter().flatten().filter(|n| !**n).count();
+        boxes += near.iter().flatten().count();
+        for _ in 0..3000 {
+            let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.25) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
+            let i = r.gen_range(0..s.plan.n_t);
+            let iv = &reach.intervals[i];
+            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
+            let (qd_, _, _) = Plan::new(start.clone(), k, &s.plan).eval(t);
+            let e = ball(&mut r, 7, tb.eps_p, false);
+            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            for (link, o) in waitr::constraints::obstacles_overlapping(&model, &q, &obstacles) {
+                // Every box on that link (fixed links merged into it carry several).
+                let on_link: Vec<usize> = model.collision_boxes.iter().enumerate().filter(|(_, b)| b.link == link).map(|(bi, _)| bi).collect();
+                assert!(meets.check(on_link.iter().any(|&bi| near[i][bi])), "the screen cleared {link} in interval {i}, which meets obstacle {o}");
+            }
+        }
+    }
+    meets.finish(500);
+    // The screen must also clear boxes (half the obstacles sit on the arm
+    // here, so most swept boxes are near one), or it proves nothing.
+    assert!(cleared * 8 > boxes, "the screen cleared only {cleared} of {boxes} swept boxes");
+}
+
+#[test]
+fn reach_among_obstacles_keeps_the_full_sets_of_the_boxes_it_computes() {
+    // The occupancy of a kept box, and every other set, are the full
+    // computation's floats; the boxes left out are the ones the screen
+    // cleared. Also counts the pairs the polynomial-zonotope bounding-box
+    // test would have kept but the screen cleared (where the two pruned
+    // constraint sets differ).
+    use waitr::reach::{boxes_near_obstacles, reach_iteration_among};
+    let model = builtin();
+    let tb = builtin_bounds();
+    let mut r = rng(72);
+    let start = DesiredState { q: vec![0.3, -0.5, 0.2, -1.5, 0.1, 0.5, -0.2], qd: vec![0.2, -0.1, 0.15, 0.1, -0.2, 0.1, 0.05], qdd: vec![0.3; 7] };
+    let full = swept_sets(&model, &tb, &start, 16);
+    let obstacles = obstacles_on_and_around(&model, &full, &tb, &mut r);
+    let among = reach_iteration_among(&model, &start, &full.settings, &tb, &obstacles).unwrap();
+    let (mut kept, mut cleared, mut pz_kept_cleared) = (0usize, 0usize, 0usize);
+    for (a, f) in among.intervals.iter().zip(&full.intervals) {
+        assert_eq!(format!("{:?}", (&a.force, &a.moment, &a.q, &a.qd)), format!("{:?}", (&f.force, &f.moment, &f.q, &f.qd)), "interval {}", f.index);
+        let near = boxes_near_obstacles(&model, &f.q.iter().map(|p| p.to_interval()).collect::<Vec<_>>(), &obstacles);
+        let wanted: Vec<&waitr::reach::Occupancy> = f.occupancy.iter().zip(&near).filter(|(_, n)| **n).map(|(o, _)| o).collect();
+        assert_eq!(a.occupancy.len(), wanted.len(), "interval {}", f.index);
+        for (x, y) in a.occupancy.iter().zip(&wanted) {
+            assert_eq!(format!("{x:?}"), format!("{y:?}"), "interval {} box on {}", f.index, y.link);
+        }
+        kept += wanted.len();
+        for (o, n) in f.occupancy.iter().zip(&near) {
+            if !n {
+                cleared += 1;
+                pz_kept_cleared += obstacles.iter().filter(|ob| CollisionConstraint::relevant(o, ob).is_some()).count();
+            }
+        }
+    }
+    eprintln!("screen: {kept} swept boxes kept, {cleared} cleared; {pz_kept_cleared} (box, obstacle) pairs cleared that the PZ bounding box kept");
+    assert!(kept > 0 && cleared > 0, "{kept} kept, {cleared} cleared");
+    // Without obstacles, nothing needs an occupancy.
+    let bare = reach_iteration_among(&model, &start, &full.settings, &tb, &[]).unwrap();
+    assert!(bare.intervals.iter().all(|iv| iv.occupancy.is_empty()));
+}

@@ -9,7 +9,7 @@ use crate::constraints::{limit_constraints, BoxObstacle, CollisionSet, ContactCo
 use crate::control::TrackingBounds;
 use crate::error::Result;
 use crate::model::Model;
-use crate::reach::{reach_iteration, ReachSettings};
+use crate::reach::{reach_iteration_among, ReachSettings};
 use crate::trajectory::{DesiredState, Plan};
 use std::time::{Duration, Instant};
 
@@ -77,11 +77,11 @@ impl<'a> Planner<'a> {
     /// The optimisation problem of one iteration from the reachable sets.
     ///
     /// # Errors
-    /// As [`reach_iteration`].
+    /// As [`reach_iteration_among`].
     pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
         let model = self.model;
         let n = model.dof();
-        let reach = reach_iteration(model, start, &self.settings.reach, &self.bounds)?;
+        let reach = reach_iteration_among(model, start, &self.settings.reach, &self.bounds, &self.obstacles)?;
         let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
         let contact = match self.settings.method {
             Method::Waitr => reach.intervals.iter().map(|r| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin)).collect(),
@@ -96,7 +96,7 @@ impl<'a> Planner<'a> {
     /// Plan from the desired state `start` toward `waypoint`, warm-started at `warm`.
     ///
     /// # Errors
-    /// As [`reach_iteration`] (bad lengths, no object).
+    /// As [`reach_iteration_among`] (bad lengths, no object).
     pub fn plan_iteration(&self, iteration: usize, start: &DesiredState, waypoint: &[f64], warm: &[f64]) -> Result<IterationOutcome> {
         let t0 = Instant::now();
         let limit = self.settings.time_limit.unwrap_or(Duration::from_secs_f64(self.settings.reach.plan.t_p));

@@ -18,6 +18,7 @@
 //!
 //! Proof: `proofs/reach_wrench.md`.
 
+use crate::constraints::BoxObstacle;
 use crate::control::{MismatchBound, TrackingBounds};
 use crate::dynamics::{object_wrench_and_rotations, rnea, RneaInput};
 use crate::error::{Error, Result};
@@ -53,6 +54,10 @@ pub struct ReachSettings {
     /// Also compute the forward occupancy of every collision box, keeping at
     /// most this many generators per box (0: skip).
     pub occupancy_generators: usize,
+    /// Reduction along the occupancy's pose chain (its generators are boxed
+    /// beyond `occupancy_generators` anyway, so a smaller cap than the
+    /// wrench's loses little).
+    pub occupancy_reduce: ReduceOptions,
 }
 
 impl ReachSettings {
@@ -67,6 +72,10 @@ impl ReachSettings {
             input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
             input_by_intervals: true,
             occupancy_generators: 12,
+            // Cap 64 would save about 45 % of the occupancy's time but widen
+            // each swept box by about 0.5 mm (reports/bench/reach.md); the
+            // experiment's certified brakes missed by less than that.
+            occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
         }
     }
 }
@@ -120,7 +129,7 @@ fn norm_up(v: &[f64]) -> f64 {
 }
 
 /// Compute one interval's sets.
-fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, i: usize) -> IntervalReach {
+fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize) -> IntervalReach {
     let n = model.dof();
     let enc = enclose_interval(start, &s.plan, i);
     let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
@@ -173,7 +182,14 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
             }
         }
     };
-    let occupancy = if s.occupancy_generators > 0 { super::occupancy(model, &alg, &rotations, i, s.occupancy_generators) } else { Vec::new() };
+    let occupancy = if s.occupancy_generators > 0 {
+        // Among obstacles, only the boxes that interval kinematics over the
+        // state box cannot prove clear of all of them.
+        let needed = obstacles.map(|o| super::boxes_near_obstacles(model, &qb, o));
+        super::occupancy(model, &Pzs { reduce: Some(s.occupancy_reduce), ..alg }, &rotations, i, s.occupancy_generators, needed.as_deref())
+    } else {
+        Vec::new()
+    };
     IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
 }
 
@@ -182,6 +198,22 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
 /// # Errors
 /// `Input` if the model has no object or the state has the wrong length.
 pub fn reach_iteration(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds) -> Result<ReachSet> {
+    reach_iteration_impl(model, start, settings, bounds, None)
+}
+
+/// [`reach_iteration`] for planning among `obstacles`: in each interval, the
+/// occupancy covers only the collision boxes that may come near one of them
+/// ([`super::boxes_near_obstacles`]); the others are proved clear of every
+/// obstacle for all plans in that interval. The sets it does compute are
+/// [`reach_iteration`]'s, float for float.
+///
+/// # Errors
+/// As [`reach_iteration`].
+pub fn reach_iteration_among(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: &[BoxObstacle]) -> Result<ReachSet> {
+    reach_iteration_impl(model, start, settings, bounds, Some(obstacles))
+}
+
+fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: Option<&[BoxObstacle]>) -> Result<ReachSet> {
     if !model.has_object() {
         return Err(Error::input(format!("{}: the model has no object (reachable contact wrenches need one)", model.source)));
     }
@@ -190,6 +222,6 @@ pub fn reach_iteration(model: &Model, start: &DesiredState, settings: &ReachSett
         return Err(Error::input(format!("desired state must have {n} values per vector")));
     }
     let mismatch = MismatchBound::new(model);
-    let intervals: Vec<IntervalReach> = (0..settings.plan.n_t).into_par_iter().map(|i| interval_reach(model, start, settings, bounds, &mismatch, i)).collect();
+    let intervals: Vec<IntervalReach> = (0..settings.plan.n_t).into_par_iter().map(|i| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i)).collect();
     Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
 }

@@ -1,7 +1,9 @@
 //! Layer 7: reachable sets of one planning iteration.
 
 mod iteration;
+mod occupancy_screen;
 mod occupancy;
 
+pub use occupancy_screen::boxes_near_obstacles;
 pub use occupancy::{occupancy, Occupancy};
-pub use iteration::{reach_iteration, IntervalReach, ReachSet, ReachSettings};
+pub use iteration::{reach_iteration, reach_iteration_among, IntervalReach, ReachSet, ReachSettings};

@@ -110,21 +110,39 @@ fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     gens
 }
 
-/// Occupancy of every collision box over one interval, from the joint
+/// Occupancy of the collision boxes over one interval, from the joint
 /// rotations `Rot_j(q_j)` of its joint-state enclosures (tracking error
 /// included), as the PZ-RNEA of the same interval computes them
 /// ([`crate::dynamics::object_wrench_and_rotations`]).
 ///
+/// With `needed` (one flag per collision box), only the flagged boxes are
+/// computed, and the pose chain stops at the last frame they use; the poses
+/// it does compute are the same floats as the full chain's.
+///
 /// # Panics
-/// If `rotations` does not have one entry per joint.
+/// If `rotations` does not have one entry per joint, or `needed` one flag per box.
 #[track_caller]
-pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
+pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize, needed: Option<&[bool]>) -> Vec<Occupancy> {
     let n = model.dof();
     assert_eq!(rotations.len(), n, "occupancy: one rotation per joint");
+    assert!(needed.is_none_or(|f| f.len() == model.collision_boxes.len()), "occupancy: one flag per collision box");
+    let wanted = |b: usize| needed.is_none_or(|f| f[b]);
+    // Frames 0 (base), 1..=n (bodies), n + 1 (object): the last one a wanted box is on.
+    let frame_of = |link: &str| {
+        if link == model.base_link {
+            Some(0)
+        } else if let Some(j) = model.joints.iter().position(|j| j.body_name == link) {
+            Some(j + 1)
+        } else {
+            model.object.as_ref().filter(|o| o.link_name == link).map(|_| n + 1)
+        }
+    };
+    let last = model.collision_boxes.iter().enumerate().filter(|(b, _)| wanted(*b)).filter_map(|(_, bx)| frame_of(&bx.link)).max();
+    let Some(last) = last else { return Vec::new() };
     // Poses of the base and of each body's frame.
     let mut poses: Vec<(String, Pz<3>, Pz<9>)> = vec![(model.base_link.clone(), Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, joint) in model.joints.iter().enumerate().take(last.min(n)) {
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
         r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rotations[j]);
         if let Some(o) = &alg.reduce {
@@ -133,13 +151,16 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         }
         poses.push((joint.body_name.clone(), p.clone(), r.clone()));
     }
-    if let Some(o) = &model.object {
+    if let Some(o) = model.object.as_ref().filter(|_| last == n + 1) {
         let po = p.add(&r.mul_vec(&Pz::constant(o.translation)));
         let ro = r.mul_mat(&Pz::constant(flat(&o.rotation)));
         poses.push((o.link_name.clone(), po, ro));
     }
     let mut out = Vec::new();
-    for b in &model.collision_boxes {
+    for (bi, b) in model.collision_boxes.iter().enumerate() {
+        if !wanted(bi) {
+            continue;
+        }
         // The box's link is a body frame, or a fixed child merged into one:
         // only body frames are supported here (the built-in model's boxes are).
         let Some((_, pb, rb)) = poses.iter().find(|(name, _, _)| *name == b.link) else { continue };

@@ -299,12 +299,13 @@ fn reach_wrench(seed: u64, samples: u64) -> ClaimReport {
 fn occupancy(seed: u64, samples: u64) -> ClaimReport {
     let model = builtin();
     let tb = bounds(&model);
-    // One batch: one iteration's swept boxes (16 intervals), 200 configurations × every box × 4 points.
+    // One batch: one iteration's swept boxes (16 intervals), 200 configurations × every box × 4 points, each checked by the zonotope and by the screen (the sample target counts the points).
     let t = batched(seed, samples, 8800, |r, b| {
         let mut t = Tally::new();
         let start = random_start(r, true);
         let s = reach_settings(&model, 16, true);
         let Ok(reach) = reach_iteration(&model, &start, &s, &tb) else { return t };
+        let state_boxes: Vec<Vec<Interval>> = reach.intervals.iter().map(|iv| iv.q.iter().map(|p| p.to_interval()).collect()).collect();
         for _ in 0..200 {
             let vertex = r.gen_bool(0.25);
             let k = random_k(r, vertex);
@@ -327,6 +328,9 @@ fn occupancy(seed: u64, samples: u64) -> ClaimReport {
                     let point = BoxObstacle::axis_aligned(p, [1e-9; 3]);
                     let free = CollisionConstraint::new(occ, &point).proves_free(&k);
                     t.check(!free, || format!("batch {b}: start {start:?}, k {k:?}, interval {i}, box {bi} ({}): point {p:?} proved outside its swept volume", bx.link));
+                    // Nor may the interval screen clear the box of it.
+                    let near = crate::reach::boxes_near_obstacles(&model, &state_boxes[i], &[point]);
+                    t.check(near[bi], || format!("batch {b}: start {start:?}, k {k:?}, interval {i}, box {bi} ({}): the occupancy screen cleared the box of its own point {p:?}", bx.link));
                 }
             }
         }
