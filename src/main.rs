@@ -46,6 +46,15 @@ enum ModelCommand {
 }
 
 fn main() -> ExitCode {
+    // A reader that closes the pipe early (`waitr verify F --json | head`)
+    // ends the process quietly, as it does other Unix tools, instead of
+    // making `println!` panic. Output files are written atomically, so none
+    // is left half-written.
+    #[cfg(unix)]
+    // SAFETY: called first, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -174,3 +174,23 @@ fn cli_reach_bad_input_exits_2() {
     let urdf = tmp("noobj2.urdf", &arm("", GOOD_INERTIAL));
     expect_bad_input(&["reach", "--model", &urdf, "--q0", "0,0", "--qd0", "0,0", "--qdd0", "0,0", "--k", "0,0"], &["no object"]);
 }
+
+#[test]
+fn a_reader_closing_the_pipe_early_is_no_panic() {
+    // The read end is closed before the binary writes its JSON: the write
+    // fails with EPIPE. That must end the process quietly (as SIGPIPE
+    // does other tools), not as a panic of `println!`. Repeated, since the
+    // binary might write before the pipe is closed.
+    use std::process::Stdio;
+    let mut broken = 0;
+    for _ in 0..5 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_waitr")).args(["model", "show", "--json"]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "panic on a closed pipe: {err}");
+        broken += (out.status.code().is_none()) as usize;
+    }
+    // At least one run met the closed pipe (killed by SIGPIPE, no exit code).
+    assert!(broken > 0, "no run wrote to a closed pipe");
+}

@@ -72,9 +72,10 @@ impl ReachSettings {
             input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
             input_by_intervals: true,
             occupancy_generators: 12,
-            // Cap 64 would save about 45 % of the occupancy's time but widen
-            // each swept box by about 0.5 mm (reports/bench/reach.md); the
-            // experiment's certified brakes missed by less than that.
+            // Cap 64 would save about 45 % of the occupancy's time but add
+            // about 1.4 mm of generators per swept box, summed over the axes
+            // (reports/bench/reach.md); the experiment's certified brakes
+            // missed obstacles by 0.04–0.45 mm.
             occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
         }
     }
