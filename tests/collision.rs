@@ -65,6 +65,15 @@ fn swept_sets(model: &Model, tb: &TrackingBounds, start: &DesiredState, n_t: usi
     reach_iteration(model, start, &s, tb).unwrap()
 }
 
+/// A random moving start of the built-in arm, within reach of the usual poses.
+fn random_moving_start(r: &mut impl Rng) -> DesiredState {
+    DesiredState {
+        q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.0..0.5), r.gen_range(-1.0..1.0), r.gen_range(-2.0..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
+        qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
+        qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
+    }
+}
+
 #[test]
 fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
     let model = builtin();
@@ -75,11 +84,7 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
     let mut r = rng(61);
     let mut free_claims = 0;
     for _ in 0..3 {
-        let start = DesiredState {
-            q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.0..0.5), r.gen_range(-1.0..1.0), r.gen_range(-2.0..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
-            qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
-            qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
-        };
+        let start = random_moving_start(&mut r);
         let reach = swept_sets(&model, &tb, &start, 16);
         let s = &reach.settings;
         // Obstacles scattered around the arm's reach.
@@ -332,11 +337,7 @@ fn occupancy_screen_never_clears_a_box_that_meets_an_obstacle() {
     let mut r = rng(71);
     let (mut cleared, mut boxes) = (0usize, 0usize);
     for _ in 0..4 {
-        let start = DesiredState {
-            q: vec![r.gen_range(-1.0..1.0), r.gen_range(-1.0..0.5), r.gen_range(-1.0..1.0), r.gen_range(-2.0..-1.0), r.gen_range(-1.0..1.0), r.gen_range(-0.5..1.5), r.gen_range(-1.0..1.0)],
-            qd: (0..7).map(|_| r.gen_range(-0.3..0.3)).collect(),
-            qdd: (0..7).map(|_| r.gen_range(-0.5..0.5)).collect(),
-        };
+        let start = random_moving_start(&mut r);
         let reach = swept_sets(&model, &tb, &start, 16);
         let obstacles = obstacles_on_and_around(&model, &reach, &tb, &mut r);
         let s = &reach.settings;
