@@ -54,9 +54,8 @@ pub struct ReachSettings {
     /// Also compute the forward occupancy of every collision box, keeping at
     /// most this many generators per box (0: skip).
     pub occupancy_generators: usize,
-    /// Reduction along the occupancy's pose chain (its generators are boxed
-    /// beyond `occupancy_generators` anyway, so a smaller cap than the
-    /// wrench's loses little).
+    /// Reduction along the occupancy's pose chain, set apart from the
+    /// wrench's (a smaller cap is faster and sweeps larger volumes).
     pub occupancy_reduce: ReduceOptions,
 }
 
