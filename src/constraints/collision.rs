@@ -7,7 +7,7 @@
 //! `h(k) = −max_n (|n·(P(k) − c_O)| − d_n) < 0`, with its subgradient.
 //! Proof: `proofs/collision_constraints.md`.
 
-use crate::interval::round::add_up;
+use crate::interval::round::{add_up, add_up_nonneg};
 use crate::interval::Interval;
 use crate::reach::Occupancy;
 use crate::spatial::Vec3;
@@ -33,6 +33,13 @@ impl BoxObstacle {
     /// Generators: the box axes scaled by the half-extents.
     pub fn generators(&self) -> Vec<Vec3> {
         (0..3).map(|c| std::array::from_fn(|r| self.rotation[r][c] * self.half_extents[c])).collect()
+    }
+
+    /// The axis-aligned box the obstacle lies in, per axis: the centre ±
+    /// the generators' summed absolute components (rounded outward).
+    pub fn bounding_box(&self) -> [Interval; 3] {
+        let g = self.generators();
+        std::array::from_fn(|c| Interval::centered(self.center[c], g.iter().fold(0.0, |acc, v| add_up_nonneg(acc, v[c].abs()))))
     }
 }
 
@@ -182,13 +189,11 @@ impl CollisionConstraint {
     /// The constraint, or `None` when the occupancy's bounding box over all
     /// `k` already misses the obstacle's (then every plan is free of it).
     pub fn relevant(occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
-        let og = obstacle.generators();
+        let ob = obstacle.bounding_box();
         for c in 0..3 {
             let occ_r = occ.generators.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
             let occ_iv = occ.center[c].range() + Interval::centered(0.0, occ_r);
-            let ob_r = og.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
-            let ob_iv = Interval::centered(obstacle.center[c], ob_r);
-            if occ_iv.intersection(ob_iv).is_none() {
+            if occ_iv.intersection(ob[c]).is_none() {
                 return None;
             }
         }

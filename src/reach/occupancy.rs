@@ -126,8 +126,9 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
     let n = model.dof();
     assert_eq!(rotations.len(), n, "occupancy: one rotation per joint");
     assert!(needed.is_none_or(|f| f.len() == model.collision_boxes.len()), "occupancy: one flag per collision box");
-    let wanted = |b: usize| needed.is_none_or(|f| f[b]);
-    // Frames 0 (base), 1..=n (bodies), n + 1 (object): the last one a wanted box is on.
+    // Frames 0 (base), 1..=n (bodies), n + 1 (object). A box's link is a
+    // body frame, or a fixed child merged into one: only body frames are
+    // supported here (the built-in model's boxes are), others are skipped.
     let frame_of = |link: &str| {
         if link == model.base_link {
             Some(0)
@@ -137,10 +138,11 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
             model.object.as_ref().filter(|o| o.link_name == link).map(|_| n + 1)
         }
     };
-    let last = model.collision_boxes.iter().enumerate().filter(|(b, _)| wanted(*b)).filter_map(|(_, bx)| frame_of(&bx.link)).max();
-    let Some(last) = last else { return Vec::new() };
-    // Poses of the base and of each body's frame.
-    let mut poses: Vec<(String, Pz<3>, Pz<9>)> = vec![(model.base_link.clone(), Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
+    // The frame of every wanted box, and the last one the chain must reach.
+    let frames: Vec<Option<usize>> = model.collision_boxes.iter().enumerate().map(|(bi, b)| if needed.is_none_or(|f| f[bi]) { frame_of(&b.link) } else { None }).collect();
+    let Some(last) = frames.iter().flatten().max().copied() else { return Vec::new() };
+    // Poses of the base and of each body's frame (and the object's), in frame order.
+    let mut poses: Vec<(Pz<3>, Pz<9>)> = vec![(Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
     for (j, joint) in model.joints.iter().enumerate().take(last.min(n)) {
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
@@ -149,21 +151,15 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
             p = p.reduce(o);
             r = r.reduce(o);
         }
-        poses.push((joint.body_name.clone(), p.clone(), r.clone()));
+        poses.push((p.clone(), r.clone()));
     }
     if let Some(o) = model.object.as_ref().filter(|_| last == n + 1) {
-        let po = p.add(&r.mul_vec(&Pz::constant(o.translation)));
-        let ro = r.mul_mat(&Pz::constant(flat(&o.rotation)));
-        poses.push((o.link_name.clone(), po, ro));
+        poses.push((p.add(&r.mul_vec(&Pz::constant(o.translation))), r.mul_mat(&Pz::constant(flat(&o.rotation)))));
     }
     let mut out = Vec::new();
-    for (bi, b) in model.collision_boxes.iter().enumerate() {
-        if !wanted(bi) {
-            continue;
-        }
-        // The box's link is a body frame, or a fixed child merged into one:
-        // only body frames are supported here (the built-in model's boxes are).
-        let Some((_, pb, rb)) = poses.iter().find(|(name, _, _)| *name == b.link) else { continue };
+    for (b, frame) in model.collision_boxes.iter().zip(&frames) {
+        let Some(frame) = frame else { continue };
+        let (pb, rb) = &poses[*frame];
         let mut gens = Vec::new();
         let centre_pz = pb.add(&rb.mul_vec(&Pz::constant(b.center)));
         let centre = split(&centre_pz, n, &mut gens);

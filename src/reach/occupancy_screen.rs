@@ -11,19 +11,11 @@
 //! `(p + R c)_r ± Σ_c |R_rc| h_c`. Proof: `proofs/occupancy_screen.md`.
 
 use crate::constraints::BoxObstacle;
+use crate::dynamics::frame_poses_in;
 use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
-use crate::interval::{IMat3, IVec3, Interval};
+use crate::interval::{IVec3, Interval};
 use crate::model::Model;
-use crate::spatial::{Algebra, Intervals};
-
-/// The bounding box (centre interval ± radius, per axis) an obstacle lies in.
-fn obstacle_hull(o: &BoxObstacle) -> [Interval; 3] {
-    let g = o.generators();
-    std::array::from_fn(|c| {
-        let r = g.iter().fold(0.0, |acc, v| add_up_nonneg(acc, v[c].abs()));
-        Interval::centered(o.center[c], r)
-    })
-}
+use crate::spatial::Intervals;
 
 /// For every collision box of `model` (in order): may it meet an obstacle
 /// for some joint state in the box `q`? `false` is a proof that it cannot;
@@ -33,23 +25,12 @@ fn obstacle_hull(o: &BoxObstacle) -> [Interval; 3] {
 /// If `q` does not have one interval per joint.
 #[track_caller]
 pub fn boxes_near_obstacles(model: &Model, q: &[Interval], obstacles: &[BoxObstacle]) -> Vec<bool> {
-    let n = model.dof();
-    assert_eq!(q.len(), n, "boxes_near_obstacles: one interval per joint");
+    assert_eq!(q.len(), model.dof(), "boxes_near_obstacles: one interval per joint");
     if obstacles.is_empty() {
         return vec![false; model.collision_boxes.len()];
     }
-    let hulls: Vec<[Interval; 3]> = obstacles.iter().map(obstacle_hull).collect();
-    let mut poses: Vec<(&str, IVec3, IMat3)> = Vec::with_capacity(n + 2);
-    let (mut p, mut r) = (IVec3::from_f64([0.0; 3]), IMat3::IDENTITY);
-    poses.push((model.base_link.as_str(), p, r));
-    for (j, joint) in model.joints.iter().enumerate() {
-        p = p + r * IVec3::from_f64(joint.origin_translation);
-        r = r * IMat3::from_f64(joint.origin_rotation) * Intervals.rotation(joint.axis, &q[j], j);
-        poses.push((joint.body_name.as_str(), p, r));
-    }
-    if let Some(o) = &model.object {
-        poses.push((o.link_name.as_str(), p + r * IVec3::from_f64(o.translation), r * IMat3::from_f64(o.rotation)));
-    }
+    let hulls: Vec<[Interval; 3]> = obstacles.iter().map(BoxObstacle::bounding_box).collect();
+    let poses = frame_poses_in(&Intervals, model, q);
     model
         .collision_boxes
         .iter()
