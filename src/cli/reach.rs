@@ -72,7 +72,9 @@ pub fn run(a: &ReachArgs) -> ExitCode {
         let mut settings = ReachSettings::for_model(&model);
         settings.plan.n_t = a.n_t;
         settings.tracking = tracking;
+        // The command prints wrench enclosures only: no input or occupancy sets.
         settings.input = false;
+        settings.occupancy_generators = 0;
         let reach = reach_iteration(&model, &start, &settings, &tb)?;
         let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
         let mut intervals = Vec::new();
