@@ -69,7 +69,18 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match cli.command {
+    // The command runs on a worker of the thread pool, so that the parallel
+    // loops it starts (every planning iteration's, and the optimiser's
+    // constraint values on each call) are joined from inside the pool
+    // instead of being handed over from an outside thread that then waits.
+    match rayon::ThreadPoolBuilder::new().build() {
+        Ok(pool) => pool.install(|| dispatch(cli.command)),
+        Err(_) => dispatch(cli.command),
+    }
+}
+
+fn dispatch(command: Command) -> ExitCode {
+    match command {
         Command::Experiment(a) => waitr::cli::experiment::run(&a),
         Command::Merge(a) => waitr::cli::experiment::run_merge(&a),
         Command::Plan(a) => waitr::cli::plan::run(&a),

@@ -267,4 +267,30 @@ fn planner_constraint_gradients_match_finite_differences() {
         products += d.iter().filter(|x| **x != 0.0).count();
     }
     assert!(products > m, "Jᵀd compared on {products} weighted rows of {m}");
+    // The rows are computed in parallel: values, Jacobian and Jᵀd must be
+    // the same floats on one thread and on four, at random points and at
+    // vertices of the box.
+    let pool = |threads: usize| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let (one, four) = (pool(1), pool(4));
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+    let mut compared = 0usize;
+    for trial in 0..6 {
+        let k: Vec<f64> = (0..n).map(|_| if trial % 2 == 0 { r.gen_range(-1.0..1.0) } else if r.gen_bool(0.5) { 1.0 } else { -1.0 }).collect();
+        let d: Vec<f64> = (0..m).map(|_| if r.gen_bool(0.3) { r.gen_range(-5.0..5.0) } else { 0.0 }).collect();
+        let run = |p: &rayon::ThreadPool| {
+            p.install(|| {
+                let (mut values, mut with_jac, mut jac, mut jtd) = (vec![f64::NAN; m], vec![f64::NAN; m], vec![f64::NAN; m * n], vec![f64::NAN; n]);
+                problem.eval_constraints(&k, &mut values, None);
+                problem.eval_constraints(&k, &mut with_jac, Some(&mut jac));
+                problem.jacobian_t_product(&k, &d, &mut jtd);
+                (bits(&values), bits(&with_jac), bits(&jac), bits(&jtd))
+            })
+        };
+        let (a, b) = (run(&one), run(&four));
+        assert!(a.0 == b.0 && a.1 == b.1 && a.0 == a.1, "values differ between 1 and 4 threads, or with the Jacobian, at k {k:?}");
+        assert!(a.2 == b.2 && a.3 == b.3, "Jacobian or Jᵀd differs between 1 and 4 threads at k {k:?}");
+        assert!(a.0.iter().chain(&a.2).all(|&x| !f64::from_bits(x).is_nan()), "a row was not written at k {k:?}");
+        compared += m;
+    }
+    assert!(compared == 6 * m && m > 100, "{compared} rows compared ({m} rows)");
 }

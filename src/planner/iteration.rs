@@ -10,6 +10,7 @@ use crate::control::TrackingBounds;
 use crate::error::Result;
 use crate::model::Model;
 use crate::reach::{reach_iteration_among, ReachSettings};
+use rayon::prelude::*;
 use crate::trajectory::{DesiredState, Plan};
 use std::time::{Duration, Instant};
 
@@ -83,11 +84,13 @@ impl<'a> Planner<'a> {
         let n = model.dof();
         let reach = reach_iteration_among(model, start, &self.settings.reach, &self.bounds, &self.obstacles)?;
         let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+        // Each interval's constraints are built on their own (in parallel;
+        // `collect` keeps the interval order).
         let contact = match self.settings.method {
-            Method::Waitr => reach.intervals.iter().map(|r| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin)).collect(),
+            Method::Waitr => reach.intervals.par_iter().map(|r| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin)).collect(),
             Method::Armour => Vec::new(),
         };
-        let limits = reach.intervals.iter().flat_map(|r| limit_constraints(model, r)).collect();
+        let limits = reach.intervals.par_iter().flat_map_iter(|r| limit_constraints(model, r)).collect();
         let collision = CollisionSet::new(reach.intervals.iter().flat_map(|r| r.occupancy.iter()), &self.obstacles);
         let objective = Objective { start: start.clone(), plan: self.settings.reach.plan.clone(), waypoint: waypoint.to_vec(), continuous: model.joints.iter().map(|j| j.position_limit.is_none()).collect() };
         Ok(PlanningProblem::new(objective, contact, limits, collision, self.settings.solver_margin))

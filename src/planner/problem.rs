@@ -13,6 +13,7 @@ use crate::certificate::{Bound, IntervalBounds};
 use crate::constraints::{CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
 use super::hlp::wrap_angle;
 use crate::trajectory::{poly3, DesiredState, PlanSettings, A, B, C};
+use rayon::prelude::*;
 
 /// The objective's ingredients.
 #[derive(Clone, Debug)]
@@ -64,6 +65,43 @@ pub struct PlanningProblem {
     pub watched_limits: Vec<usize>,
 }
 
+/// A run of consecutive rows the optimiser sees, computed together.
+struct Block {
+    kind: BlockKind,
+    rows: std::ops::Range<usize>,
+}
+
+enum BlockKind {
+    /// One interval's separation, slip and tip (index into `contact`).
+    Contact(usize),
+    /// Every watched limit constraint.
+    Limits,
+    /// One swept box's collision constraints (index into the groups).
+    Collision(usize),
+}
+
+/// `data` (`width` entries per row) cut into one slice per block.
+fn split_rows<'a>(mut data: &'a mut [f64], blocks: &[Block], width: usize) -> Vec<&'a mut [f64]> {
+    blocks
+        .iter()
+        .map(|b| {
+            let (head, tail) = std::mem::take(&mut data).split_at_mut(b.rows.len() * width);
+            data = tail;
+            head
+        })
+        .collect()
+}
+
+/// Torque limits are in N·m, the rest in rad or rad/s: the optimiser sees
+/// torques scaled to the same order as the others for the penalty.
+fn limit_scale(kind: LimitKind) -> f64 {
+    if kind == LimitKind::Torque {
+        0.1
+    } else {
+        1.0
+    }
+}
+
 /// Why a candidate `k` was not certified.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rejection {
@@ -98,104 +136,146 @@ impl PlanningProblem {
     /// Every watched constraint value (tightened by `solver_margin`) and, if
     /// asked, its gradient, in a fixed order: contact (sep, slip, tip per
     /// interval), limits, collision. `grads` is `count × n`, row-major.
+    ///
+    /// The rows are computed in parallel, a block (one interval's contact
+    /// constraint, the limits, one swept box's collision constraints) at a
+    /// time; every row is computed on its own, so the floats do not depend
+    /// on the thread count.
     pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], grads: Option<&mut [f64]>) {
         let n = k.len();
-        match grads {
-            None => self.visit_rows(k, Some(values), |_| false, |_, _| {}),
-            Some(g) => self.visit_rows(k, Some(values), |_| true, |row, gr| g[row * n..(row + 1) * n].copy_from_slice(gr)),
+        let pw = crate::constraints::PowTable::new(k);
+        let blocks = self.blocks();
+        let (value_parts, grad_parts) = (split_rows(values, &blocks, 1), grads.map(|g| split_rows(g, &blocks, n)));
+        match grad_parts {
+            None => value_parts.into_par_iter().zip(blocks.par_iter()).for_each(|(vals, block)| self.eval_block(block, &pw, Some(vals), |_| false, |_, _| {})),
+            Some(grad_parts) => value_parts.into_par_iter().zip(grad_parts).zip(blocks.par_iter()).for_each(|((vals, gr), block)| {
+                self.eval_block(block, &pw, Some(vals), |_| true, |row, g| gr[row * n..(row + 1) * n].copy_from_slice(g))
+            }),
         }
     }
 
     /// `out = J(k)ᵀ d`, the Jacobian of [`PlanningProblem::eval_constraints`]
     /// times `d`, computing only the rows with `d_row ≠ 0` (an augmented
-    /// Lagrangian weights only the constraints near activity). The same
-    /// floats as forming the whole Jacobian and summing its rows in order.
+    /// Lagrangian weights only the constraints near activity). The products
+    /// `d_row ∇h_row` are formed in parallel, block by block, and summed in
+    /// row order: the same floats as forming the whole Jacobian and summing
+    /// its rows in order.
     pub fn jacobian_t_product(&self, k: &[f64], d: &[f64], out: &mut [f64]) {
+        let n = k.len();
+        let pw = crate::constraints::PowTable::new(k);
+        let blocks = self.blocks();
+        let weighted: Vec<Vec<f64>> = blocks
+            .par_iter()
+            .map(|block| {
+                let mut products = Vec::new();
+                if d[block.rows.clone()].iter().any(|&x| x != 0.0) {
+                    let first = block.rows.start;
+                    self.eval_block(block, &pw, None, |row| d[first + row] != 0.0, |row, g| products.extend(g.iter().map(|&x| x * d[first + row])));
+                }
+                products
+            })
+            .collect();
         out.iter_mut().for_each(|x| *x = 0.0);
-        self.visit_rows(k, None, |row| d[row] != 0.0, |row, gr| {
-            for (o, &g) in out.iter_mut().zip(gr) {
-                *o += g * d[row];
+        for row in weighted.iter().flat_map(|p| p.chunks_exact(n)) {
+            for (o, &x) in out.iter_mut().zip(row) {
+                *o += x;
             }
-        });
+        }
     }
 
-    /// Walks the watched constraints in row order, writing values if given and
-    /// handing `on_grad` the gradient of every row that `wants` (in row order).
-    fn visit_rows(&self, k: &[f64], mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
-        let n = k.len();
-        let m = self.solver_margin;
+    /// The row blocks in row order.
+    fn blocks(&self) -> Vec<Block> {
+        let mut out = Vec::with_capacity(self.watched_contact.len() + 1 + self.collision.groups.len());
         let mut row = 0;
-        let mut cg = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let pw = crate::constraints::PowTable::new(k);
-        for c in self.watched_contact.iter().map(|&i| &self.contact[i]) {
-            let want: [bool; 3] = std::array::from_fn(|i| wants(row + i));
-            let any = want.iter().any(|&w| w);
-            if values.is_some() || any {
-                let v = c.eval_pw(&pw, any.then_some(&mut cg));
-                for (i, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
-                    if let Some(vals) = values.as_deref_mut() {
-                        vals[row + i] = x + m;
-                    }
-                    if want[i] {
-                        on_grad(row + i, &cg[i]);
-                    }
-                }
-            }
+        for &i in &self.watched_contact {
+            out.push(Block { kind: BlockKind::Contact(i), rows: row..row + 3 });
             row += 3;
         }
-        let mut lg = vec![0.0; n];
-        for l in self.watched_limits.iter().map(|&i| &self.limits[i]) {
-            let want = wants(row);
-            if values.is_some() || want {
-                let v = l.eval_pw(&pw, want.then_some(&mut lg[..]));
-                // Torque limits in N·m, the rest in rad or rad/s: scale torques
-                // to the same order as the others for the penalty.
-                let scale = if l.kind == LimitKind::Torque { 0.1 } else { 1.0 };
-                if let Some(vals) = values.as_deref_mut() {
-                    vals[row] = scale * v + m;
-                }
-                if want {
-                    lg.iter_mut().for_each(|g| *g *= scale);
-                    on_grad(row, &lg);
-                }
-            }
-            row += 1;
-        }
-        let mut jc = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut gr = vec![0.0; n];
-        for group in &self.collision.groups {
-            let (centre, cons) = (&group.centre, &group.constraints);
-            let rows = row..row + cons.len();
-            let any = rows.clone().any(&wants);
-            if values.is_none() && !any {
-                row = rows.end;
-                continue;
-            }
-            // The swept box's centre and its Jacobian, once per box.
-            let p: [f64; 3] = group.centre_terms.eval_pw(&pw);
-            if any {
-                for c in 0..3 {
-                    jc[c].iter_mut().for_each(|x| *x = 0.0);
-                    centre[c].add_grad_pw(&pw, 1.0, &mut jc[c]);
-                }
-            }
-            for con in cons {
-                let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
-                let (best, dir) = con.active_facet(&rel);
-                // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
-                if let Some(vals) = values.as_deref_mut() {
-                    vals[row] = -10.0 * best + m;
-                }
-                if wants(row) {
-                    for (j, out) in gr.iter_mut().enumerate() {
-                        *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
-                    }
-                    on_grad(row, &gr);
-                }
-                row += 1;
-            }
+        out.push(Block { kind: BlockKind::Limits, rows: row..row + self.watched_limits.len() });
+        row += self.watched_limits.len();
+        for (g, group) in self.collision.groups.iter().enumerate() {
+            out.push(Block { kind: BlockKind::Collision(g), rows: row..row + group.constraints.len() });
+            row += group.constraints.len();
         }
         debug_assert_eq!(row, self.constraint_count());
+        out
+    }
+
+    /// One block's rows (numbered from 0 within the block): values into
+    /// `values` if given, and the gradient of every row that `wants`, in
+    /// row order, to `on_grad`.
+    fn eval_block(&self, block: &Block, pw: &crate::constraints::PowTable, mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
+        let n = pw.dof();
+        let m = self.solver_margin;
+        match block.kind {
+            BlockKind::Contact(i) => {
+                let want: [bool; 3] = std::array::from_fn(&wants);
+                // Gradient buffers only when a row is wanted (values alone allocate nothing).
+                let mut cg = want.iter().any(|&w| w).then(|| [vec![0.0; n], vec![0.0; n], vec![0.0; n]]);
+                let v = self.contact[i].eval_pw(pw, cg.as_mut());
+                for (r, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
+                    if let Some(vals) = values.as_deref_mut() {
+                        vals[r] = x + m;
+                    }
+                    if let Some(cg) = cg.as_ref().filter(|_| want[r]) {
+                        on_grad(r, &cg[r]);
+                    }
+                }
+            }
+            BlockKind::Limits => {
+                let mut lg = Vec::new();
+                for (r, l) in self.watched_limits.iter().map(|&i| &self.limits[i]).enumerate() {
+                    let want = wants(r);
+                    if values.is_none() && !want {
+                        continue;
+                    }
+                    if want {
+                        lg.resize(n, 0.0);
+                    }
+                    let v = l.eval_pw(pw, want.then_some(&mut lg[..]));
+                    let scale = limit_scale(l.kind);
+                    if let Some(vals) = values.as_deref_mut() {
+                        vals[r] = scale * v + m;
+                    }
+                    if want {
+                        lg.iter_mut().for_each(|g| *g *= scale);
+                        on_grad(r, &lg);
+                    }
+                }
+            }
+            BlockKind::Collision(g) => {
+                let group = &self.collision.groups[g];
+                let any = (0..group.constraints.len()).any(&wants);
+                // The swept box's centre and its Jacobian, once per box.
+                let p: [f64; 3] = group.centre_terms.eval_pw(pw);
+                let jc: Option<[Vec<f64>; 3]> = any.then(|| {
+                    std::array::from_fn(|c| {
+                        let mut row = vec![0.0; n];
+                        group.centre[c].add_grad_pw(pw, 1.0, &mut row);
+                        row
+                    })
+                });
+                let mut gr = if any { vec![0.0; n] } else { Vec::new() };
+                for (r, con) in group.constraints.iter().enumerate() {
+                    let want = wants(r);
+                    if values.is_none() && !want {
+                        continue;
+                    }
+                    let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
+                    let (best, dir) = con.active_facet(&rel);
+                    // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
+                    if let Some(vals) = values.as_deref_mut() {
+                        vals[r] = -10.0 * best + m;
+                    }
+                    if let Some(jc) = jc.as_ref().filter(|_| want) {
+                        for (j, out) in gr.iter_mut().enumerate() {
+                            *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
+                        }
+                        on_grad(r, &gr);
+                    }
+                }
+            }
+        }
     }
 
     /// Rigorous per-interval bounds at `k`, or the first constraint that is
@@ -220,8 +300,10 @@ impl PlanningProblem {
             let u = slot.map_or(upper, |b| b.upper.max(upper));
             *slot = Some(Bound::new(u));
         };
-        for c in &self.contact {
-            let v = c.sound_upper(k);
+        // The bounds are evaluated in parallel, then folded in order.
+        let contact: Vec<_> = self.contact.par_iter().map(|c| c.sound_upper(k)).collect();
+        let collision: Vec<Vec<f64>> = self.collision.groups.par_iter().map(|g| g.constraints.iter().map(|con| con.sound_upper(k)).collect()).collect();
+        for (c, v) in self.contact.iter().zip(contact) {
             let ib = &mut out[c.interval];
             ib.t = [c.t.lo(), c.t.hi()];
             raise(&mut ib.separation, v.sep);
@@ -237,9 +319,9 @@ impl PlanningProblem {
                 LimitKind::Torque => raise(&mut ib.torque, v),
             }
         }
-        for group in &self.collision.groups {
-            for con in &group.constraints {
-                raise(&mut out[con.interval].collision, con.sound_upper(k));
+        for (group, uppers) in self.collision.groups.iter().zip(collision) {
+            for (con, u) in group.constraints.iter().zip(uppers) {
+                raise(&mut out[con.interval].collision, u);
             }
         }
         // A NaN bound is never a proof: `!(u < 0)` rejects it.
