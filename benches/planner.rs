@@ -1,5 +1,6 @@
 //! One planning iteration (reachable sets, constraints, optimisation,
-//! re-check, certificate) on the first standard world of `waitr bench`.
+//! re-check, certificate) on the first standard world of `waitr bench`, and
+//! the optimiser's constraint evaluation there.
 use criterion::{criterion_group, criterion_main, Criterion};
 use waitr::control::TrackingBounds;
 use waitr::planner::hlp::{HighLevelPlanner, StraightLine};
@@ -18,6 +19,15 @@ fn bench(c: &mut Criterion) {
         let planner = Planner::new(&model, tb, s, world.obstacles.clone());
         c.bench_function(&format!("planning iteration ({}), world 0, 10 obstacles", method.name()), |b| b.iter(|| planner.plan_iteration(0, &start, &waypoint, &[0.0; 7]).unwrap()));
     }
+    // What the optimiser calls: every watched row at one k (values alone, as
+    // for the augmented Lagrangian's F1, and values with the Jacobian).
+    // `RAYON_NUM_THREADS=1` gives the one-thread times.
+    let planner = Planner::new(&model, tb, PlannerSettings::for_model(&model, Method::Waitr), world.obstacles.clone());
+    let problem = planner.problem(&start, &waypoint).unwrap();
+    let (m, k) = (problem.constraint_count(), [0.3, -0.2, 0.5, 0.1, -0.7, 0.2, 0.9]);
+    let (mut values, mut jac) = (vec![0.0; m], vec![0.0; m * 7]);
+    c.bench_function(&format!("optimiser constraint values at one k ({m} rows), world 0"), |b| b.iter(|| problem.eval_constraints(&k, &mut values, None)));
+    c.bench_function(&format!("optimiser constraint values + Jacobian at one k ({m} rows), world 0"), |b| b.iter(|| problem.eval_constraints(&k, &mut values, Some(&mut jac))));
 }
 
 criterion_group! {

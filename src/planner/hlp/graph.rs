@@ -173,14 +173,20 @@ impl Roadmap {
         Roadmap { format: ROADMAP_FORMAT.into(), model_digest: model.digest(), settings: settings.clone(), nodes, edges, build_seconds: t0.elapsed().as_secs_f64() }
     }
 
-    fn adjacency(&self, model: &Model) -> Vec<Vec<(u32, f64)>> {
+    /// Per node, its neighbours `(node, length, edge)`; `edge` numbers the
+    /// node pair (both directions, and a pair listed twice, share one
+    /// number), and the count of numbers comes second.
+    fn adjacency(&self, model: &Model) -> (Vec<Vec<(u32, f64, u32)>>, usize) {
         let mut adj = vec![Vec::new(); self.nodes.len()];
+        let mut ids: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.edges.len());
         for &(a, b) in &self.edges {
+            let next = ids.len() as u32;
+            let id = *ids.entry((a.min(b), a.max(b))).or_insert(next);
             let w = joint_distance(model, &self.nodes[a as usize], &self.nodes[b as usize]);
-            adj[a as usize].push((b, w));
-            adj[b as usize].push((a, w));
+            adj[a as usize].push((b, w, id));
+            adj[b as usize].push((a, w, id));
         }
-        adj
+        (adj, ids.len())
     }
 
     /// Size of the largest connected component.
@@ -220,11 +226,13 @@ struct PathState {
 pub struct GraphPlanner {
     roadmap: Arc<Roadmap>,
     model: Arc<Model>,
-    adjacency: Arc<Vec<Vec<(u32, f64)>>>,
+    adjacency: Arc<Vec<Vec<(u32, f64, u32)>>>,
     /// The world's obstacles, inflated by the clearance.
     obstacles: Vec<BoxObstacle>,
     node_free: Vec<bool>,
-    edge_free: HashMap<(u32, u32), bool>,
+    /// Per roadmap edge (the numbers of the adjacency): not checked yet,
+    /// free, or blocked by an inflated obstacle.
+    edge_state: Vec<EdgeState>,
     path: Option<PathState>,
     /// Where (and toward which goal) the last search found no path: no new
     /// search until the robot has moved `lookahead` × 4 away from there.
@@ -236,6 +244,13 @@ pub struct GraphPlanner {
     /// How many times a path was computed, and how many found none.
     pub searches: usize,
     pub failed_searches: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum EdgeState {
+    Unchecked,
+    Free,
+    Blocked,
 }
 
 #[derive(PartialEq)]
@@ -254,7 +269,8 @@ impl Ord for Entry {
 
 impl GraphPlanner {
     fn from_roadmap(model: &Model, roadmap: Roadmap) -> Self {
-        let adjacency = Arc::new(roadmap.adjacency(model));
+        let (adjacency, edge_count) = roadmap.adjacency(model);
+        let adjacency = Arc::new(adjacency);
         let node_free = vec![true; roadmap.nodes.len()];
         let lookahead = roadmap.settings.lookahead;
         let sampler = Arc::new(LevelSampler::new(model, &roadmap.settings.level));
@@ -264,7 +280,7 @@ impl GraphPlanner {
             adjacency,
             obstacles: Vec::new(),
             node_free,
-            edge_free: HashMap::new(),
+            edge_state: vec![EdgeState::Unchecked; edge_count],
             path: None,
             failed_at: None,
             fallback: StraightLine::new(model, lookahead),
@@ -328,7 +344,8 @@ impl GraphPlanner {
         let c = self.roadmap.settings.clearance;
         let inflated: Vec<BoxObstacle> = obstacles.iter().map(|o| BoxObstacle { half_extents: o.half_extents.map(|h| h + c), ..o.clone() }).collect();
         let node_free = self.roadmap.nodes.par_iter().map(|q| !any_obstacle_overlapping(&self.model, q, &inflated)).collect();
-        GraphPlanner { obstacles: inflated, node_free, edge_free: HashMap::new(), path: None, failed_at: None, searches: 0, failed_searches: 0, ..self.clone() }
+        let edge_state = vec![EdgeState::Unchecked; self.edge_state.len()];
+        GraphPlanner { obstacles: inflated, node_free, edge_state, path: None, failed_at: None, searches: 0, failed_searches: 0, ..self.clone() }
     }
 
     /// Nodes left after the obstacle pruning.
@@ -432,14 +449,18 @@ impl GraphPlanner {
         let node = |i: usize| -> &[f64] { if i < n { &self.roadmap.nodes[i] } else { &local[i - n] } };
         let k = self.roadmap.settings.neighbours;
         // Edges of the local nodes (both directions), checked lazily.
-        let mut local_adj: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
+        // Each node pair gets one number (a pair found from both ends too).
+        let mut local_adj: Vec<Vec<(usize, f64, usize)>> = vec![Vec::new(); n + nl];
+        let mut local_ids: HashMap<(usize, usize), usize> = HashMap::new();
         for (li, q) in local.iter().enumerate() {
             for (j, w) in self.nearest_free(q, &local, k) {
-                local_adj.entry(n + li).or_default().push((j, w));
-                local_adj.entry(j).or_default().push((n + li, w));
+                let next = local_ids.len();
+                let id = *local_ids.entry(((n + li).min(j), (n + li).max(j))).or_insert(next);
+                local_adj[n + li].push((j, w, id));
+                local_adj[j].push((n + li, w, id));
             }
         }
-        let mut local_ok: HashMap<(usize, usize), bool> = HashMap::new();
+        let mut local_state = vec![EdgeState::Unchecked; local_ids.len()];
         // Connections of the two virtual nodes (level and collision-checked now).
         let mut extra: Vec<Vec<(usize, f64)>> = vec![Vec::new(), Vec::new()];
         for (side, q) in [(0usize, from), (1, goal)] {
@@ -448,6 +469,12 @@ impl GraphPlanner {
                     extra[side].push((i, d));
                 }
             }
+        }
+        // The goal's connection from each node, if any (each node is listed
+        // at most once).
+        let mut to_goal = vec![f64::NAN; n + nl];
+        for &(i, d) in &extra[1] {
+            to_goal[i] = d;
         }
         let direct = joint_distance(&self.model, from, goal);
         let direct_ok = direct <= self.roadmap.settings.max_edge && self.segment_level(from, goal) && self.segment_free(from, goal);
@@ -481,21 +508,20 @@ impl GraphPlanner {
                     continue;
                 }
                 if u < n {
-                    for &(v, w) in &self.adjacency[u] {
+                    for &(v, w, e) in &self.adjacency[u] {
                         let v = v as usize;
-                        let key = (u.min(v) as u32, u.max(v) as u32);
-                        if self.node_free[v] && self.edge_free.get(&key) != Some(&false) {
+                        if self.node_free[v] && self.edge_state[e as usize] != EdgeState::Blocked {
                             relax(v, w, &mut heap);
                         }
                     }
                 }
-                for &(v, w) in local_adj.get(&u).map_or(&[][..], |x| &x[..]) {
-                    if local_ok.get(&(u.min(v), u.max(v))) != Some(&false) {
+                for &(v, w, e) in &local_adj[u] {
+                    if local_state[e] != EdgeState::Blocked {
                         relax(v, w, &mut heap);
                     }
                 }
-                if let Some(&(_, w)) = extra[1].iter().find(|(i, _)| *i == u) {
-                    relax(dst, w, &mut heap);
+                if !to_goal[u].is_nan() {
+                    relax(dst, to_goal[u], &mut heap);
                 }
             }
             if !dist[dst].is_finite() {
@@ -517,27 +543,17 @@ impl GraphPlanner {
                     continue;
                 }
                 if a < n && b < n {
-                    let key = (a.min(b) as u32, a.max(b) as u32);
-                    let free = match self.edge_free.get(&key) {
-                        Some(&f) => f,
-                        None => {
-                            let f = self.segment_free(node(a), node(b));
-                            self.edge_free.insert(key, f);
-                            f
-                        }
-                    };
-                    blocked |= !free;
+                    let e = self.adjacency[a].iter().find(|x| x.0 as usize == b).expect("a path edge is a roadmap edge").2 as usize;
+                    if self.edge_state[e] == EdgeState::Unchecked {
+                        self.edge_state[e] = if self.segment_free(node(a), node(b)) { EdgeState::Free } else { EdgeState::Blocked };
+                    }
+                    blocked |= self.edge_state[e] == EdgeState::Blocked;
                 } else {
-                    let key = (a.min(b), a.max(b));
-                    let ok = match local_ok.get(&key) {
-                        Some(&f) => f,
-                        None => {
-                            let f = self.segment_level(node(a), node(b)) && self.segment_free(node(a), node(b));
-                            local_ok.insert(key, f);
-                            f
-                        }
-                    };
-                    blocked |= !ok;
+                    let e = local_adj[a].iter().find(|x| x.0 == b).expect("a path edge to a local node is a local edge").2;
+                    if local_state[e] == EdgeState::Unchecked {
+                        local_state[e] = if self.segment_level(node(a), node(b)) && self.segment_free(node(a), node(b)) { EdgeState::Free } else { EdgeState::Blocked };
+                    }
+                    blocked |= local_state[e] == EdgeState::Blocked;
                 }
             }
             if blocked {
