@@ -20,14 +20,25 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("planning iteration ({}), world 0, 10 obstacles", method.name()), |b| b.iter(|| planner.plan_iteration(0, &start, &waypoint, &[0.0; 7]).unwrap()));
     }
     // What the optimiser calls: every watched row at one k (values alone, as
-    // for the augmented Lagrangian's F1, and values with the Jacobian).
-    // `RAYON_NUM_THREADS=1` gives the one-thread times.
+    // for the augmented Lagrangian's F1, and values with the Jacobian), from
+    // a worker of the thread pool as in the command line (`main` runs every
+    // command there). `RAYON_NUM_THREADS=1` gives the one-thread times.
     let planner = Planner::new(&model, tb, PlannerSettings::for_model(&model, Method::Waitr), world.obstacles.clone());
     let problem = planner.problem(&start, &waypoint).unwrap();
     let (m, k) = (problem.constraint_count(), [0.3, -0.2, 0.5, 0.1, -0.7, 0.2, 0.9]);
     let (mut values, mut jac) = (vec![0.0; m], vec![0.0; m * 7]);
-    c.bench_function(&format!("optimiser constraint values at one k ({m} rows), world 0"), |b| b.iter(|| problem.eval_constraints(&k, &mut values, None)));
-    c.bench_function(&format!("optimiser constraint values + Jacobian at one k ({m} rows), world 0"), |b| b.iter(|| problem.eval_constraints(&k, &mut values, Some(&mut jac))));
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let mut on_pool = |iters: u64, with_jacobian: bool| {
+        pool.install(|| {
+            let t = std::time::Instant::now();
+            for _ in 0..iters {
+                problem.eval_constraints(&k, &mut values, with_jacobian.then_some(&mut jac[..]));
+            }
+            t.elapsed()
+        })
+    };
+    c.bench_function(&format!("optimiser constraint values at one k ({m} rows), world 0"), |b| b.iter_custom(|iters| on_pool(iters, false)));
+    c.bench_function(&format!("optimiser constraint values + Jacobian at one k ({m} rows), world 0"), |b| b.iter_custom(|iters| on_pool(iters, true)));
 }
 
 criterion_group! {

@@ -80,6 +80,36 @@ enum BlockKind {
     Collision(usize),
 }
 
+/// Gradient buffers of one task, allocated on first use.
+struct Scratch {
+    n: usize,
+    /// Three rows: a contact constraint's gradients, or a swept box
+    /// centre's Jacobian (rows `∂p_c/∂k`); the first also serves the limits.
+    rows: Vec<[Vec<f64>; 3]>,
+    /// One collision row's gradient.
+    row: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        Scratch { n, rows: Vec::new(), row: Vec::new() }
+    }
+
+    fn gradients(&mut self) -> &mut [Vec<f64>; 3] {
+        let n = self.n;
+        if self.rows.is_empty() {
+            self.rows.push([vec![0.0; n], vec![0.0; n], vec![0.0; n]]);
+        }
+        &mut self.rows[0]
+    }
+
+    fn jacobian_and_row(&mut self) -> (&mut [Vec<f64>; 3], &mut [f64]) {
+        self.gradients();
+        self.row.resize(self.n, 0.0);
+        (&mut self.rows[0], &mut self.row)
+    }
+}
+
 /// `data` (`width` entries per row) cut into one slice per block.
 fn split_rows<'a>(mut data: &'a mut [f64], blocks: &[Block], width: usize) -> Vec<&'a mut [f64]> {
     blocks
@@ -146,11 +176,13 @@ impl PlanningProblem {
         let pw = crate::constraints::PowTable::new(k);
         let blocks = self.blocks();
         let (value_parts, grad_parts) = (split_rows(values, &blocks, 1), grads.map(|g| split_rows(g, &blocks, n)));
+        // One scratch per parallel task, not per block.
         match grad_parts {
-            None => value_parts.into_par_iter().zip(blocks.par_iter()).for_each(|(vals, block)| self.eval_block(block, &pw, Some(vals), |_| false, |_, _| {})),
-            Some(grad_parts) => value_parts.into_par_iter().zip(grad_parts).zip(blocks.par_iter()).for_each(|((vals, gr), block)| {
-                self.eval_block(block, &pw, Some(vals), |_| true, |row, g| gr[row * n..(row + 1) * n].copy_from_slice(g))
-            }),
+            None => value_parts.into_par_iter().zip(blocks.par_iter()).for_each_init(|| Scratch::new(n), |scratch, (vals, block)| self.eval_block(block, &pw, scratch, Some(vals), |_| false, |_, _| {})),
+            Some(grad_parts) => value_parts.into_par_iter().zip(grad_parts).zip(blocks.par_iter()).for_each_init(
+                || Scratch::new(n),
+                |scratch, ((vals, gr), block)| self.eval_block(block, &pw, scratch, Some(vals), |_| true, |row, g| gr[row * n..(row + 1) * n].copy_from_slice(g)),
+            ),
         }
     }
 
@@ -164,16 +196,21 @@ impl PlanningProblem {
         let n = k.len();
         let pw = crate::constraints::PowTable::new(k);
         let blocks = self.blocks();
+        // Each task appends its blocks' products to its own list; the lists
+        // come back in block order.
         let weighted: Vec<Vec<f64>> = blocks
             .par_iter()
-            .map(|block| {
-                let mut products = Vec::new();
-                if d[block.rows.clone()].iter().any(|&x| x != 0.0) {
-                    let first = block.rows.start;
-                    self.eval_block(block, &pw, None, |row| d[first + row] != 0.0, |row, g| products.extend(g.iter().map(|&x| x * d[first + row])));
-                }
-                products
-            })
+            .fold(
+                || (Scratch::new(n), Vec::new()),
+                |(mut scratch, mut products), block| {
+                    if d[block.rows.clone()].iter().any(|&x| x != 0.0) {
+                        let first = block.rows.start;
+                        self.eval_block(block, &pw, &mut scratch, None, |row| d[first + row] != 0.0, |row, g| products.extend(g.iter().map(|&x| x * d[first + row])));
+                    }
+                    (scratch, products)
+                },
+            )
+            .map(|(_, products)| products)
             .collect();
         out.iter_mut().for_each(|x| *x = 0.0);
         for row in weighted.iter().flat_map(|p| p.chunks_exact(n)) {
@@ -204,42 +241,37 @@ impl PlanningProblem {
     /// One block's rows (numbered from 0 within the block): values into
     /// `values` if given, and the gradient of every row that `wants`, in
     /// row order, to `on_grad`.
-    fn eval_block(&self, block: &Block, pw: &crate::constraints::PowTable, mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
-        let n = pw.dof();
+    fn eval_block(&self, block: &Block, pw: &crate::constraints::PowTable, scratch: &mut Scratch, mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
         let m = self.solver_margin;
         match block.kind {
             BlockKind::Contact(i) => {
                 let want: [bool; 3] = std::array::from_fn(&wants);
-                // Gradient buffers only when a row is wanted (values alone allocate nothing).
-                let mut cg = want.iter().any(|&w| w).then(|| [vec![0.0; n], vec![0.0; n], vec![0.0; n]]);
-                let v = self.contact[i].eval_pw(pw, cg.as_mut());
+                let mut cg = want.iter().any(|&w| w).then(|| scratch.gradients());
+                let v = self.contact[i].eval_pw(pw, cg.as_deref_mut());
                 for (r, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
                     if let Some(vals) = values.as_deref_mut() {
                         vals[r] = x + m;
                     }
-                    if let Some(cg) = cg.as_ref().filter(|_| want[r]) {
+                    if let Some(cg) = cg.as_deref().filter(|_| want[r]) {
                         on_grad(r, &cg[r]);
                     }
                 }
             }
             BlockKind::Limits => {
-                let mut lg = Vec::new();
                 for (r, l) in self.watched_limits.iter().map(|&i| &self.limits[i]).enumerate() {
                     let want = wants(r);
                     if values.is_none() && !want {
                         continue;
                     }
-                    if want {
-                        lg.resize(n, 0.0);
-                    }
-                    let v = l.eval_pw(pw, want.then_some(&mut lg[..]));
+                    let mut lg = want.then(|| &mut scratch.gradients()[0]);
+                    let v = l.eval_pw(pw, lg.as_deref_mut().map(|g| &mut g[..]));
                     let scale = limit_scale(l.kind);
                     if let Some(vals) = values.as_deref_mut() {
                         vals[r] = scale * v + m;
                     }
-                    if want {
+                    if let Some(lg) = lg {
                         lg.iter_mut().for_each(|g| *g *= scale);
-                        on_grad(r, &lg);
+                        on_grad(r, lg);
                     }
                 }
             }
@@ -248,14 +280,16 @@ impl PlanningProblem {
                 let any = (0..group.constraints.len()).any(&wants);
                 // The swept box's centre and its Jacobian, once per box.
                 let p: [f64; 3] = group.centre_terms.eval_pw(pw);
-                let jc: Option<[Vec<f64>; 3]> = any.then(|| {
-                    std::array::from_fn(|c| {
-                        let mut row = vec![0.0; n];
-                        group.centre[c].add_grad_pw(pw, 1.0, &mut row);
-                        row
-                    })
-                });
-                let mut gr = if any { vec![0.0; n] } else { Vec::new() };
+                let (jc, gr) = if any {
+                    let (jc, gr) = scratch.jacobian_and_row();
+                    for (c, row) in jc.iter_mut().enumerate() {
+                        row.iter_mut().for_each(|x| *x = 0.0);
+                        group.centre[c].add_grad_pw(pw, 1.0, row);
+                    }
+                    (Some(&*jc), gr)
+                } else {
+                    (None, &mut [][..])
+                };
                 for (r, con) in group.constraints.iter().enumerate() {
                     let want = wants(r);
                     if values.is_none() && !want {
@@ -267,11 +301,11 @@ impl PlanningProblem {
                     if let Some(vals) = values.as_deref_mut() {
                         vals[r] = -10.0 * best + m;
                     }
-                    if let Some(jc) = jc.as_ref().filter(|_| want) {
+                    if let Some(jc) = jc.filter(|_| want) {
                         for (j, out) in gr.iter_mut().enumerate() {
                             *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
                         }
-                        on_grad(r, &gr);
+                        on_grad(r, gr);
                     }
                 }
             }
