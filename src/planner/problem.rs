@@ -83,30 +83,27 @@ enum BlockKind {
 /// Gradient buffers of one task, allocated on first use.
 struct Scratch {
     n: usize,
-    /// Three rows: a contact constraint's gradients, or a swept box
-    /// centre's Jacobian (rows `∂p_c/∂k`); the first also serves the limits.
-    rows: Vec<[Vec<f64>; 3]>,
+    /// Three gradient rows: a contact constraint's (the first also serves
+    /// the limits), or a swept box centre's Jacobian `∂p_c/∂k`.
+    rows: Option<[Vec<f64>; 3]>,
     /// One collision row's gradient.
     row: Vec<f64>,
 }
 
 impl Scratch {
     fn new(n: usize) -> Self {
-        Scratch { n, rows: Vec::new(), row: Vec::new() }
+        Scratch { n, rows: None, row: Vec::new() }
     }
 
     fn gradients(&mut self) -> &mut [Vec<f64>; 3] {
         let n = self.n;
-        if self.rows.is_empty() {
-            self.rows.push([vec![0.0; n], vec![0.0; n], vec![0.0; n]]);
-        }
-        &mut self.rows[0]
+        self.rows.get_or_insert_with(|| std::array::from_fn(|_| vec![0.0; n]))
     }
 
     fn jacobian_and_row(&mut self) -> (&mut [Vec<f64>; 3], &mut [f64]) {
-        self.gradients();
         self.row.resize(self.n, 0.0);
-        (&mut self.rows[0], &mut self.row)
+        self.gradients();
+        (self.rows.as_mut().expect("made by gradients()"), &mut self.row)
     }
 }
 
