@@ -43,11 +43,6 @@ pub struct PowTable {
 impl PowTable {
     pub const DEGREE: usize = 12;
 
-    /// The number of coordinates of `k`.
-    pub fn dof(&self) -> usize {
-        self.k.len()
-    }
-
     pub fn new(k: &[f64]) -> Self {
         let d = Self::DEGREE + 1;
         let mut table = vec![1.0; k.len() * d];
