@@ -280,21 +280,25 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let start = DesiredState { q: vec![0.3, -0.5, 0.2, -1.5, 0.1, 0.5, -0.2], qd: vec![0.2, -0.1, 0.15, 0.1, -0.2, 0.1, 0.05], qdd: vec![0.3; 7] };
     let reach = swept_sets(&model, &builtin_bounds(), &start, 16);
     let mut r = rng(12);
-    let (mut values, mut shared_terms) = (0usize, 0usize);
+    let (mut values, mut shared_terms, mut padded, mut padded_contact) = (0usize, 0usize, 0usize, 0usize);
     for _ in 0..20 {
         let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.2) { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..1.0) }).collect();
         let pw = PowTable::new(&k);
         for iv in &reach.intervals {
             for o in &iv.occupancy {
                 let shared = o.center_terms.eval_pw(&pw);
+                let general = o.center_terms.unpadded().eval_pw(&pw);
                 for c in 0..3 {
                     assert_eq!(shared[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}", o.link, o.interval);
+                    assert_eq!(general[c].to_bits(), shared[c].to_bits(), "{} interval {} coordinate {c}, term by term", o.link, o.interval);
                     values += 1;
                 }
                 shared_terms += o.center[0].len();
+                padded += o.center_terms.is_padded(7) as usize;
             }
             let cc = ContactConstraint::new(iv, 7, 0.6, 0.04, 1e-3);
             let shared = cc.component_values(&pw);
+            padded_contact += cc.is_padded(7) as usize;
             for (c, comp) in [&cc.fx, &cc.fy, &cc.fz, &cc.nx, &cc.ny].into_iter().enumerate() {
                 assert_eq!(shared[c].to_bits(), comp.poly.eval_pw(&pw).to_bits(), "interval {} wrench component {c}", iv.index);
                 values += 1;
@@ -302,6 +306,9 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
         }
     }
     let boxes: usize = reach.intervals.iter().map(|iv| iv.occupancy.len()).sum();
+    // Both loops of `KPolys::eval_pw` are compared: the padded one (terms of
+    // at most four factors, which is every term here) and the general one.
+    assert!(padded > 0 && padded_contact > 0, "{padded} of {} swept boxes' centres and {padded_contact} of {} wrenches padded", 20 * boxes, 20 * 16);
     assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 5 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
 }
 

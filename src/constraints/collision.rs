@@ -137,7 +137,41 @@ pub struct CollisionConstraint {
     /// inequality is the same (`|−n·x| = |n·x|`, and `d_{−n} = d_n` since
     /// outward rounding is symmetric), and the first of equal maxima is the
     /// active facet either way.
-    facets: Vec<(Vec3, f64)>,
+    facets: Facets,
+}
+
+/// Facets stored column by column (`n_x`, `n_y`, `n_z`, `d`, each
+/// `len` long), so that the optimiser's scan over them runs in vector lanes.
+#[derive(Clone, Debug, Default)]
+struct Facets {
+    len: usize,
+    columns: Vec<f64>,
+}
+
+impl Facets {
+    fn from_rows(rows: &[(Vec3, f64)]) -> Self {
+        let len = rows.len();
+        let mut columns = vec![0.0; 4 * len];
+        for (i, (n, d)) in rows.iter().enumerate() {
+            columns[i] = n[0];
+            columns[len + i] = n[1];
+            columns[2 * len + i] = n[2];
+            columns[3 * len + i] = *d;
+        }
+        Facets { len, columns }
+    }
+
+    fn columns(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+        let (x, rest) = self.columns.split_at(self.len);
+        let (y, rest) = rest.split_at(self.len);
+        let (z, d) = rest.split_at(self.len);
+        (x, y, z, d)
+    }
+
+    fn get(&self, i: usize) -> (Vec3, f64) {
+        let (x, y, z, d) = self.columns();
+        ([x[i], y[i], z[i]], d[i])
+    }
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -147,35 +181,55 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 impl CollisionConstraint {
     /// Number of facet normals tested.
     pub fn facet_count(&self) -> usize {
-        self.facets.len()
+        self.facets.len
     }
 
     /// The facets as (unit normal, `d_n`).
     pub fn facets(&self) -> impl Iterator<Item = (Vec3, f64)> + '_ {
-        self.facets.iter().copied()
+        (0..self.facets.len).map(|i| self.facets.get(i))
     }
 
     /// `max_n (|n·rel| − d_n)` over the facets, with the active facet's
     /// (the first that attains the maximum) normal signed toward `rel`
     /// (floating point, for the optimiser).
+    ///
+    /// Two passes with the floats of one: the maximum first, in four
+    /// independent lanes (the maximum of non-NaN values does not depend on
+    /// the order they are visited in), then the first facet whose excess
+    /// equals it, which is the facet a single pass keeping the first strict
+    /// improvement selects (test `active_facet_equals_the_single_pass`).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
-        let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
-        for (n, d) in &self.facets {
-            let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
-            if dot.abs() - d > best {
-                best = dot.abs() - d;
-                dir = n.map(|x| x * dot.signum());
+        let (x, y, z, d) = self.facets.columns();
+        let excess = |i: usize| (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
+        let mut lanes = [f64::NEG_INFINITY; 4];
+        let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
+        for (((xs, ys), zs), ds) in xs.iter().zip(ys).zip(zs).zip(ds) {
+            for l in 0..4 {
+                let v = (xs[l] * rel[0] + ys[l] * rel[1] + zs[l] * rel[2]).abs() - ds[l];
+                lanes[l] = if v > lanes[l] { v } else { lanes[l] };
             }
         }
-        (best, dir)
+        let mut best = lanes.into_iter().fold(f64::NEG_INFINITY, |m, v| if v > m { v } else { m });
+        for i in xs.len() * 4..self.facets.len {
+            let v = excess(i);
+            best = if v > best { v } else { best };
+        }
+        if best == f64::NEG_INFINITY {
+            // No facet improves on −∞ (NaN or an infinite `d_n`).
+            return (best, [0.0; 3]);
+        }
+        let i = (0..self.facets.len).find(|&i| excess(i) == best).expect("the maximum is attained");
+        let dot = x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2];
+        (excess(i), [x[i], y[i], z[i]].map(|c| c * dot.signum()))
     }
 
     /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as one facet
     /// reaches `stop` (then the constraint value `−max` is `≤ −stop`).
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
+        let (x, y, z, d) = self.facets.columns();
         let mut best = f64::NEG_INFINITY;
-        for (n, d) in &self.facets {
-            let v = (n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2]).abs() - d;
+        for i in 0..self.facets.len {
+            let v = (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
             if v > best {
                 best = v;
                 if best >= stop {
@@ -231,7 +285,7 @@ impl CollisionConstraint {
             });
             facets.push((n, d));
         }
-        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets }
+        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets: Facets::from_rows(&facets) }
     }
 
     /// `h(k)` and a subgradient (floating point, for the optimiser): negative
@@ -359,6 +413,56 @@ mod tests {
             [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
             [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
         ]
+    }
+
+    /// The single pass that `active_facet` replaced: the first strict
+    /// improvement on −∞ wins.
+    fn single_pass(rows: &[(Vec3, f64)], rel: &Vec3) -> (f64, Vec3) {
+        let (mut best, mut dir) = (f64::NEG_INFINITY, [0.0; 3]);
+        for (n, d) in rows {
+            let dot = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+            if dot.abs() - d > best {
+                best = dot.abs() - d;
+                dir = n.map(|x| x * dot.signum());
+            }
+        }
+        (best, dir)
+    }
+
+    /// The two-pass scan gives the single pass's value and direction bit for
+    /// bit: random facet sets of every length mod 4, with repeated offsets
+    /// and normals (exact ties), signed zeros, NaN and infinite points and
+    /// offsets.
+    #[test]
+    fn active_facet_equals_the_single_pass() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut checked, mut ties) = (0usize, 0usize);
+        let special = [0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for _ in 0..20_000 {
+            let len = r.gen_range(0..40);
+            let mut rows: Vec<(Vec3, f64)> = Vec::with_capacity(len);
+            for _ in 0..len {
+                let row = if !rows.is_empty() && r.gen_bool(0.2) {
+                    // A repeat of an earlier facet, possibly negated.
+                    let (n, d) = rows[r.gen_range(0..rows.len())];
+                    (if r.gen_bool(0.5) { n.map(|x| -x) } else { n }, d)
+                } else {
+                    let n: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.1) { 0.0 } else { r.gen_range(-1.0..1.0) });
+                    let d = if r.gen_bool(0.05) { f64::INFINITY } else if r.gen_bool(0.2) { 0.0 } else { r.gen_range(0.0..0.5) };
+                    (n, d)
+                };
+                rows.push(row);
+            }
+            let rel: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.03) { special[r.gen_range(0..special.len())] } else if r.gen_bool(0.1) { 0.0 } else { r.gen_range(-1.0..1.0) });
+            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows) };
+            let (want, got) = (single_pass(&rows, &rel), con.active_facet(&rel));
+            assert_eq!(got.0.to_bits(), want.0.to_bits(), "value, {rows:?} at {rel:?}");
+            assert_eq!(got.1.map(f64::to_bits), want.1.map(f64::to_bits), "direction, {rows:?} at {rel:?}");
+            let excess: Vec<f64> = rows.iter().map(|(n, d)| (n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2]).abs() - d).collect();
+            ties += (excess.iter().filter(|&&v| v == want.0).count() > 1) as usize;
+            checked += 1;
+        }
+        assert!(checked == 20_000 && ties > 1_000, "{ties} of {checked} facet sets had tied maxima");
     }
 
     /// The far-pair shortcut never changes the answer of the 15-axis test:

@@ -45,13 +45,20 @@ impl PowTable {
 
     pub fn new(k: &[f64]) -> Self {
         let d = Self::DEGREE + 1;
-        let mut table = vec![1.0; k.len() * d];
+        // One slot more than the powers: a 1.0 at `k.len() · d`, which
+        // `KPolys` multiplies by to pad short terms.
+        let mut table = vec![1.0; k.len() * d + 1];
         for (j, &x) in k.iter().enumerate() {
             for e in 1..d {
                 table[j * d + e] = table[j * d + e - 1] * x;
             }
         }
         PowTable { k: k.to_vec(), table }
+    }
+
+    /// The slot of `k_j^e` in the table, if `e ≤ DEGREE`.
+    fn slot(j: usize, e: u8) -> Option<u32> {
+        ((e as usize) <= Self::DEGREE).then(|| (j * (Self::DEGREE + 1) + e as usize) as u32)
     }
 
     #[inline]
@@ -205,6 +212,12 @@ pub struct KPolys<const C: usize> {
     present: Vec<u8>,
     starts: Vec<u32>,
     factors: Vec<(u16, u8)>,
+    /// Per term, the power-table slots of its factors, padded to four with
+    /// the table's trailing 1.0 (`x · 1.0 = x` exactly, so the product is
+    /// the same float): a loop of fixed length, which the processor predicts.
+    /// `None` if some term has more than four factors or a power beyond the
+    /// table, or for a table of another arm.
+    short_slots: Option<(usize, Vec<[u32; 4]>)>,
 }
 
 impl<const C: usize> KPolys<C> {
@@ -218,7 +231,7 @@ impl<const C: usize> KPolys<C> {
     #[track_caller]
     pub fn gather<const N: usize>(pz: &Pz<N>, n_joints: usize, polys: [&KPoly; C]) -> Self {
         assert!(C <= 8, "KPolys: at most 8 polynomials");
-        let mut out = KPolys { constant: polys.map(|p| p.constant), coeffs: Vec::new(), present: Vec::new(), starts: vec![0], factors: Vec::new() };
+        let mut out = KPolys { constant: polys.map(|p| p.constant), coeffs: Vec::new(), present: Vec::new(), starts: vec![0], factors: Vec::new(), short_slots: None };
         let mut next = [0usize; C];
         let narrow = |m: &[(usize, u8)]| -> Vec<(u16, u8)> { m.iter().map(|&(j, e)| (j as u16, e)).collect() };
         for i in 0..pz.len() {
@@ -242,11 +255,63 @@ impl<const C: usize> KPolys<C> {
             }
         }
         assert!((0..C).all(|c| next[c] == polys[c].len()), "KPolys::gather: a polynomial was not sliced from this PZ");
+        let one = (n_joints * (PowTable::DEGREE + 1)) as u32;
+        out.short_slots = (0..out.coeffs.len())
+            .map(|t| {
+                let m = &out.factors[out.starts[t] as usize..out.starts[t + 1] as usize];
+                let mut slots = [one; 4];
+                for (slot, &(j, e)) in slots.iter_mut().zip(m) {
+                    *slot = PowTable::slot(j as usize, e)?;
+                }
+                (m.len() <= 4).then_some(slots)
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(|slots| (n_joints, slots));
         out
+    }
+
+    /// Does [`KPolys::eval_pw`] take the padded loop for a table of
+    /// `n_joints` parameters (every term has at most four factors)?
+    pub fn is_padded(&self, n_joints: usize) -> bool {
+        self.short_slots.as_ref().is_some_and(|(n, _)| *n == n_joints)
+    }
+
+    /// The same polynomials evaluated term by term only (the loop for terms
+    /// of more than four factors), for comparing the two loops.
+    pub fn unpadded(&self) -> Self {
+        KPolys { short_slots: None, ..self.clone() }
     }
 
     /// The `C` values at the `k` of the power table.
     pub fn eval_pw(&self, pw: &PowTable) -> [f64; C] {
+        match &self.short_slots {
+            Some((n, slots)) if *n == pw.k.len() => self.eval_short(pw, slots),
+            _ => self.eval_general(pw),
+        }
+    }
+
+    /// [`KPolys::eval_pw`] over padded slots, with the same floats: each
+    /// product is `((((1 · p₁) · p₂) · p₃) · p₄)` with the missing factors
+    /// 1.0, and a polynomial without the term adds `−0.0`, which leaves
+    /// every float as it is (`+0 + −0 = +0` in round-to-nearest), instead of
+    /// branching on the term's presence (test
+    /// `shared_monomial_values_equal_each_polynomial_bit_for_bit`).
+    fn eval_short(&self, pw: &PowTable, slots: &[[u32; 4]]) -> [f64; C] {
+        let table = &pw.table;
+        let mut acc = self.constant;
+        for ((g, &bits), s) in self.coeffs.iter().zip(&self.present).zip(slots) {
+            let prod = 1.0 * table[s[0] as usize] * table[s[1] as usize] * table[s[2] as usize] * table[s[3] as usize];
+            for c in 0..C {
+                let keep = 0u64.wrapping_sub(((bits >> c) & 1) as u64);
+                let term = (g[c] * prod).to_bits() & keep | !keep & (1 << 63);
+                acc[c] += f64::from_bits(term);
+            }
+        }
+        acc
+    }
+
+    /// [`KPolys::eval_pw`] term by term, for any term.
+    fn eval_general(&self, pw: &PowTable) -> [f64; C] {
         let mut acc = self.constant;
         let mut start = 0usize;
         for (t, g) in self.coeffs.iter().enumerate() {
@@ -406,6 +471,12 @@ impl ContactConstraint {
     pub fn component_values(&self, pw: &PowTable) -> [f64; 5] {
         let (f, m) = (self.force_terms.eval_pw(pw), self.moment_terms.eval_pw(pw));
         [f[0], f[1], f[2], m[0], m[1]]
+    }
+
+    /// Do both of its shared-monomial sets take the padded loop (see
+    /// [`KPolys::is_padded`])?
+    pub fn is_padded(&self, n_joints: usize) -> bool {
+        self.force_terms.is_padded(n_joints) && self.moment_terms.is_padded(n_joints)
     }
 
     /// [`ContactConstraint::eval`] at the `k` of a power table shared by
