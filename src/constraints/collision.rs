@@ -280,7 +280,7 @@ impl CollisionConstraint {
             }
             // d_n = Σ |n·g| in interval arithmetic, upper end.
             let d = gens.iter().fold(0.0, |acc, g| {
-                let dot = Interval::point(n[0]) * Interval::point(g[0]) + Interval::point(n[1]) * Interval::point(g[1]) + Interval::point(n[2]) * Interval::point(g[2]);
+                let dot = Interval::product_of_points(n[0], g[0]) + Interval::product_of_points(n[1], g[1]) + Interval::product_of_points(n[2], g[2]);
                 add_up(acc, dot.mag())
             });
             facets.push((n, d));

@@ -215,6 +215,21 @@ impl Interval {
         Ok(div_nonzero(self, rhs))
     }
 
+    /// `[a, a] · [b, b]` without the sign case analysis: for two points
+    /// every case of `×` rounds the one product `a b` down and up, in this
+    /// operand order, so these are its ends bit for bit (proof:
+    /// interval_arithmetic.md, I2; test
+    /// `constant_operations_equal_the_products_with_point_intervals`).
+    ///
+    /// # Panics
+    /// If `a` or `b` is not finite, as [`Interval::point`].
+    #[inline]
+    #[track_caller]
+    pub fn product_of_points(a: f64, b: f64) -> Self {
+        assert!(a.is_finite() && b.is_finite(), "Interval::product_of_points of a non-finite value {a} or {b}");
+        Interval::from_ends_of_arithmetic(mul_down(a, b), mul_up(a, b))
+    }
+
     /// `self · s` for a float `s` (rounded outward).
     pub fn scale(self, s: f64) -> Self {
         // `self · [s, s]` by the sign case analysis, whose cases collapse for

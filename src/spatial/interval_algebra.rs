@@ -129,6 +129,8 @@ mod tests {
                 assert!(same(alg.const_mt_vec(&c, &v).0[i], m.transpose().mul_vec(v).0[i]));
                 assert!(same(alg.s_times_const_v(&s, a).0[i], s * Interval::point(a[i])));
                 assert!(same(v.0[i].scale(a[i]), Interval::point(a[i]) * v.0[i]));
+                let b = float();
+                assert!(same(Interval::product_of_points(a[i], b), Interval::point(a[i]) * Interval::point(b)));
             }
             assert!(same(alg.v_dot_const(&v, a), v.dot(IVec3::from_f64(a))));
             assert!(same(alg.s_scale(&s, a[0]), s * Interval::point(a[0])));
