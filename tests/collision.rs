@@ -305,6 +305,23 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
             }
         }
     }
+    // The allocation-free decoding of monomials agrees with `k_factors`.
+    let (mut k_only, mut other) = (0usize, 0usize);
+    let mut factors = Vec::new();
+    for iv in &reach.intervals {
+        for i in 0..iv.force.len() {
+            let want = waitr::constraints::k_factors(&iv.force.monomial(i), 7);
+            let got = waitr::constraints::k_factors_into(&iv.force, i, 7, &mut factors);
+            assert_eq!(got, want.is_some(), "interval {} monomial {i}", iv.index);
+            if let Some(w) = want {
+                assert_eq!(factors, w, "interval {} monomial {i}", iv.index);
+                k_only += 1;
+            } else {
+                other += 1;
+            }
+        }
+    }
+    assert!(k_only > 100 && other > 100, "{k_only} k-only and {other} other monomials");
     let boxes: usize = reach.intervals.iter().map(|iv| iv.occupancy.len()).sum();
     // Both loops of `KPolys::eval_pw` are compared: the padded one (terms of
     // at most four factors, which is every term here) and the general one.

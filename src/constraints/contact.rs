@@ -200,6 +200,23 @@ pub fn k_factors(mono: &[(crate::pz::IndetId, u8)], n_joints: usize) -> Option<V
     mono.iter().all(|(v, _)| v.is_k() && (v.index() as usize) < n_joints).then(|| mono.iter().map(|&(v, e)| (v.index() as usize, e)).collect())
 }
 
+/// [`k_factors`] of monomial `i` of `pz`, written into `out` (cleared
+/// first) without collecting the monomial into a vector of its own: `false`
+/// where `k_factors` gives `None` (then `out` holds a prefix, unused).
+pub fn k_factors_into<const N: usize>(pz: &Pz<N>, i: usize, n_joints: usize, out: &mut Vec<(usize, u8)>) -> bool {
+    out.clear();
+    for (l, v) in pz.vars().iter().enumerate() {
+        let e = pz.exponent(i, l);
+        if e != 0 {
+            if !(v.is_k() && (v.index() as usize) < n_joints) {
+                return false;
+            }
+            out.push((v.index() as usize, e));
+        }
+    }
+    true
+}
+
 /// `C` polynomials in `k` sliced from one PZ, over their shared monomials:
 /// each monomial's product of powers is formed once and added to every
 /// polynomial that has the term. Each value is the same float as its own
@@ -233,10 +250,13 @@ impl<const C: usize> KPolys<C> {
         assert!(C <= 8, "KPolys: at most 8 polynomials");
         let mut out = KPolys { constant: polys.map(|p| p.constant), coeffs: Vec::new(), present: Vec::new(), starts: vec![0], factors: Vec::new(), short_slots: None };
         let mut next = [0usize; C];
-        let narrow = |m: &[(usize, u8)]| -> Vec<(u16, u8)> { m.iter().map(|&(j, e)| (j as u16, e)).collect() };
+        let (mut wide, mut m) = (Vec::new(), Vec::<(u16, u8)>::new());
         for i in 0..pz.len() {
-            let Some(m) = k_factors(&pz.monomial(i), n_joints) else { continue };
-            let m = narrow(&m);
+            if !k_factors_into(pz, i, n_joints, &mut wide) {
+                continue;
+            }
+            m.clear();
+            m.extend(wide.iter().map(|&(j, e)| (j as u16, e)));
             let (mut bits, mut g) = (0u8, [0.0; C]);
             for c in 0..C {
                 let p = polys[c];
@@ -360,22 +380,23 @@ impl Component {
         let mut poly = KPoly::constant(p.center()[c]);
         let mut radius = p.remainder()[c];
         let mut ball_sq = [0.0f64; 3];
+        let mut factors = Vec::new();
         for i in 0..p.len() {
             let g = p.coeff(i)[c];
             if g == 0.0 {
                 continue;
             }
-            let mono = p.monomial(i);
-            if let Some(m) = k_factors(&mono, n_joints) {
+            if k_factors_into(p, i, n_joints, &mut factors) {
                 // Tiny k-terms go to the radius (`|k^α| ≤ 1`): the optimiser
                 // evaluates far fewer terms for a negligible widening.
                 if g.abs() < FOLD_BELOW {
                     radius = add_up(radius, g.abs());
                 } else {
-                    poly.push_term(&m, g);
+                    poly.push_term(&factors, g);
                 }
                 continue;
             }
+            let mono = p.monomial(i);
             let group = match mono.as_slice() {
                 [(v, 1)] => match v.kind() {
                     IndetKind::TrackingPos => Some(0),

@@ -16,7 +16,7 @@
 //! Finally generators beyond `max_generators` are boxed (sum of absolute
 //! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
 
-use crate::constraints::{k_factors, KPoly, KPolys};
+use crate::constraints::{k_factors_into, KPoly, KPolys};
 use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
 use crate::model::Model;
 use crate::pz::Pz;
@@ -53,9 +53,10 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
     // Per coordinate, k-terms below `CENTRE_FOLD_BELOW` m are summed into one
     // axis generator: the optimiser evaluates far fewer terms.
     let mut small = [0.0f64; 3];
+    let mut m = Vec::new();
     for i in 0..p.len() {
         let g = p.coeff(i);
-        if let Some(m) = k_factors(&p.monomial(i), n_joints) {
+        if k_factors_into(p, i, n_joints, &mut m) {
             for c in 0..3 {
                 if g[c].abs() >= CENTRE_FOLD_BELOW {
                     centre[c].push_term(&m, g[c]);
