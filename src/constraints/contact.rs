@@ -232,8 +232,9 @@ pub struct KPolys<const C: usize> {
     /// Per term, the power-table slots of its factors, padded to four with
     /// the table's trailing 1.0 (`x · 1.0 = x` exactly, so the product is
     /// the same float): a loop of fixed length, which the processor predicts.
-    /// `None` if some term has more than four factors or a power beyond the
-    /// table, or for a table of another arm.
+    /// With the number of parameters they were made for (a table of another
+    /// length takes the general loop); `None` if some term has more than
+    /// four factors or a power beyond the table.
     short_slots: Option<(usize, Vec<[u32; 4]>)>,
 }
 
