@@ -310,6 +310,12 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let mut factors = Vec::new();
     for iv in &reach.intervals {
         for i in 0..iv.force.len() {
+            let mut visited = Vec::new();
+            assert!(iv.force.all_factors(i, |v, e| {
+                visited.push((v, e));
+                true
+            }));
+            assert_eq!(visited, iv.force.monomial(i), "interval {} monomial {i}: all_factors", iv.index);
             let want = waitr::constraints::k_factors(&iv.force.monomial(i), 7);
             let got = waitr::constraints::k_factors_into(&iv.force, i, 7, &mut factors);
             assert_eq!(got, want.is_some(), "interval {} monomial {i}", iv.index);

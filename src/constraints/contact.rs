@@ -205,16 +205,13 @@ pub fn k_factors(mono: &[(crate::pz::IndetId, u8)], n_joints: usize) -> Option<V
 /// where `k_factors` gives `None` (then `out` holds a prefix, unused).
 pub fn k_factors_into<const N: usize>(pz: &Pz<N>, i: usize, n_joints: usize, out: &mut Vec<(usize, u8)>) -> bool {
     out.clear();
-    for (l, v) in pz.vars().iter().enumerate() {
-        let e = pz.exponent(i, l);
-        if e != 0 {
-            if !(v.is_k() && (v.index() as usize) < n_joints) {
-                return false;
-            }
+    pz.all_factors(i, |v, e| {
+        let k = v.is_k() && (v.index() as usize) < n_joints;
+        if k {
             out.push((v.index() as usize, e));
         }
-    }
-    true
+        k
+    })
 }
 
 /// `C` polynomials in `k` sliced from one PZ, over their shared monomials:

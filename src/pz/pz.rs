@@ -265,6 +265,24 @@ impl<const N: usize> Pz<N> {
         }).collect()
     }
 
+    /// Visit the non-zero exponents of monomial `i` in the order of
+    /// [`Pz::monomial`], skipping zero lanes word by word, until `f` returns
+    /// `false`; whether every visit returned `true`.
+    pub fn all_factors(&self, i: usize, mut f: impl FnMut(IndetId, u8) -> bool) -> bool {
+        for (w, &word) in self.row(i).iter().enumerate() {
+            let mut x = word;
+            while x != 0 {
+                let byte = (x.trailing_zeros() / 8) as usize;
+                let e = ((x >> (8 * byte)) & 0xff) as u8;
+                x &= !(0xffu64 << (8 * byte));
+                if !f(self.vars[w * super::exponent::LANES + byte], e) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
     /// `Σ|g_i|` plus `|c|`, rounded up: the magnitude that products and
     /// rounding-error bounds scale with.
     pub(crate) fn abs_sum_up(&self) -> [f64; N] {
