@@ -315,7 +315,9 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
                 visited.push((v, e));
                 true
             }));
-            assert_eq!(visited, iv.force.monomial(i), "interval {} monomial {i}: all_factors", iv.index);
+            let lanes: Vec<_> = (0..iv.force.vars().len()).filter(|&l| iv.force.exponent(i, l) != 0).map(|l| (iv.force.vars()[l], iv.force.exponent(i, l))).collect();
+            assert_eq!(visited, lanes, "interval {} monomial {i}: all_factors", iv.index);
+            assert_eq!(iv.force.monomial(i), lanes, "interval {} monomial {i}: monomial", iv.index);
             let want = waitr::constraints::k_factors(&iv.force.monomial(i), 7);
             let got = waitr::constraints::k_factors_into(&iv.force, i, 7, &mut factors);
             assert_eq!(got, want.is_some(), "interval {} monomial {i}", iv.index);

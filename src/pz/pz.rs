@@ -259,14 +259,16 @@ impl<const N: usize> Pz<N> {
 
     /// Monomial `i` as `(indeterminate, exponent)` pairs with non-zero exponent.
     pub fn monomial(&self, i: usize) -> Vec<(IndetId, u8)> {
-        (0..self.vars.len()).filter_map(|l| {
-            let e = self.exponent(i, l);
-            (e != 0).then_some((self.vars[l], e))
-        }).collect()
+        let mut out = Vec::new();
+        self.all_factors(i, |v, e| {
+            out.push((v, e));
+            true
+        });
+        out
     }
 
     /// Visit the non-zero exponents of monomial `i` in the order of
-    /// [`Pz::monomial`], skipping zero lanes word by word, until `f` returns
+    /// [`Pz::vars`], skipping zero lanes word by word, until `f` returns
     /// `false`; whether every visit returned `true`.
     pub fn all_factors(&self, i: usize, mut f: impl FnMut(IndetId, u8) -> bool) -> bool {
         for (w, &word) in self.row(i).iter().enumerate() {
