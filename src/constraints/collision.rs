@@ -172,6 +172,14 @@ impl Facets {
         let (x, y, z, d) = self.columns();
         ([x[i], y[i], z[i]], d[i])
     }
+
+    /// `n·rel` and `|n·rel| − d_n` of facet `i`.
+    #[inline]
+    fn dot_and_excess(&self, i: usize, rel: &Vec3) -> (f64, f64) {
+        let (x, y, z, d) = self.columns();
+        let dot = x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2];
+        (dot, dot.abs() - d[i])
+    }
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -200,7 +208,7 @@ impl CollisionConstraint {
     /// improvement selects (test `active_facet_equals_the_single_pass`).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
         let (x, y, z, d) = self.facets.columns();
-        let excess = |i: usize| (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
+        let excess = |i: usize| self.facets.dot_and_excess(i, rel).1;
         let mut lanes = [f64::NEG_INFINITY; 4];
         let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
         for (((xs, ys), zs), ds) in xs.iter().zip(ys).zip(zs).zip(ds) {
@@ -219,17 +227,16 @@ impl CollisionConstraint {
             return (best, [0.0; 3]);
         }
         let i = (0..self.facets.len).find(|&i| excess(i) == best).expect("the maximum is attained");
-        let dot = x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2];
-        (excess(i), [x[i], y[i], z[i]].map(|c| c * dot.signum()))
+        let (dot, v) = self.facets.dot_and_excess(i, rel);
+        (v, [x[i], y[i], z[i]].map(|c| c * dot.signum()))
     }
 
     /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as one facet
     /// reaches `stop` (then the constraint value `−max` is `≤ −stop`).
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
-        let (x, y, z, d) = self.facets.columns();
         let mut best = f64::NEG_INFINITY;
         for i in 0..self.facets.len {
-            let v = (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
+            let v = self.facets.dot_and_excess(i, rel).1;
             if v > best {
                 best = v;
                 if best >= stop {

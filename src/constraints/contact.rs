@@ -45,15 +45,20 @@ impl PowTable {
 
     pub fn new(k: &[f64]) -> Self {
         let d = Self::DEGREE + 1;
-        // One slot more than the powers: a 1.0 at `k.len() · d`, which
+        // One slot more than the powers: a 1.0 at `one_slot`, which
         // `KPolys` multiplies by to pad short terms.
-        let mut table = vec![1.0; k.len() * d + 1];
+        let mut table = vec![1.0; Self::one_slot(k.len()) as usize + 1];
         for (j, &x) in k.iter().enumerate() {
             for e in 1..d {
                 table[j * d + e] = table[j * d + e - 1] * x;
             }
         }
         PowTable { k: k.to_vec(), table }
+    }
+
+    /// The slot of the trailing 1.0 in a table of `n` parameters.
+    fn one_slot(n: usize) -> u32 {
+        (n * (Self::DEGREE + 1)) as u32
     }
 
     /// The slot of `k_j^e` in the table, if `e ≤ DEGREE`.
@@ -273,7 +278,7 @@ impl<const C: usize> KPolys<C> {
             }
         }
         assert!((0..C).all(|c| next[c] == polys[c].len()), "KPolys::gather: a polynomial was not sliced from this PZ");
-        let one = (n_joints * (PowTable::DEGREE + 1)) as u32;
+        let one = PowTable::one_slot(n_joints);
         out.short_slots = (0..out.coeffs.len())
             .map(|t| {
                 let m = &out.factors[out.starts[t] as usize..out.starts[t + 1] as usize];
