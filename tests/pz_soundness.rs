@@ -523,6 +523,28 @@ fn pz_taylor_cos_contains_true_cosine() {
 }
 
 #[test]
+fn pz_taylor_sin_cos_together_equal_each_alone_bit_for_bit() {
+    // `sin_cos` shares the powers of P − c; it must change no float. `{:?}`
+    // prints every f64 in full (and −0 apart from +0).
+    let tally = Tally::new("pz_taylor_sin_cos_shared_powers");
+    run_cases(MIN as u32 + 8, |r| {
+        let scale = [0.01, 0.3, 1.0, 3.0, 1e200][rand::Rng::gen_range(r, 0..5)];
+        let gen = GenOpts { wild: false, scale, max_monomials: 8, max_exponent: 3, ..GenOpts::default() };
+        let p: Pz<1> = random_pz::<1>(r, gen).add_const([moderate(r, 6.0)]);
+        let remainder = |r: &mut _, id| if rand::Rng::gen_bool(r, 0.5) { RemainderAs::Independent } else { RemainderAs::Indeterminate(IndetId::new(IndetKind::Taylor, id)) };
+        let so = TaylorOptions { degree: rand::Rng::gen_range(r, 0..=4), remainder: remainder(r, 10) };
+        let co = TaylorOptions { degree: rand::Rng::gen_range(r, 0..=4), remainder: remainder(r, 11) };
+        let (s, c) = p.sin_cos(&so, &co);
+        let same = format!("{s:?}") == format!("{:?}", p.sin(&so)) && format!("{c:?}") == format!("{:?}", p.cos(&co));
+        if !tally.check(same) {
+            return Err(format!("sin_cos differs from sin and cos: p = {p:?}, {so:?}, {co:?}"));
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}
+
+#[test]
 fn pz_taylor_remainder_keeps_its_sign_and_magnitude() {
     // Around c = -π/2 the second derivative of sin is +1 and the third is 0:
     // a remainder that lost an absolute value would cut off one side.

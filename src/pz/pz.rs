@@ -156,7 +156,10 @@ impl<const N: usize> Pz<N> {
     /// A coefficient that overflowed to a non-finite value is replaced by an
     /// infinite remainder in its component (sound: the whole line).
     pub(crate) fn sanitize(mut self) -> Self {
-        if self.center.iter().all(|x| x.is_finite()) && self.coeffs.iter().all(|g| g.iter().all(|x| x.is_finite())) {
+        // One pass without a branch per entry (an OR of the tests).
+        let finite = |bad: bool, x: &f64| bad | !x.is_finite();
+        let any_bad = self.coeffs.as_flattened().iter().fold(false, finite) | self.center.iter().fold(false, finite);
+        if !any_bad {
             return self;
         }
         for k in 0..N {
@@ -172,7 +175,9 @@ impl<const N: usize> Pz<N> {
 
     /// Drop monomials whose coefficient is exactly zero (exact, no rounding).
     pub(crate) fn prune(mut self) -> Self {
-        if self.coeffs.iter().all(|g| g.iter().any(|&x| x != 0.0)) {
+        // Count the all-zero coefficients without branching on each.
+        let zeros: usize = self.coeffs.iter().map(|g| g.iter().fold(true, |zero, &x| zero & (x == 0.0)) as usize).sum();
+        if zeros == 0 {
             return self;
         }
         let w = self.words();

@@ -28,8 +28,7 @@ impl Pz<1> {
         let k = IMat3::skew(IVec3::from_f64(axis));
         let k2 = k.mul_mat(k);
         let base = IMat3::IDENTITY + k2;
-        let s = self.sin(sin_opts);
-        let c = self.cos(cos_opts);
+        let (s, c) = self.sin_cos(sin_opts, cos_opts);
         let constant = Pz::<1>::scalar(1.0).outer_intervals(&flat(&base));
         let sin_part = s.outer_intervals(&flat(&k));
         let cos_part = c.outer_intervals(&flat(&k2));

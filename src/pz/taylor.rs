@@ -54,55 +54,74 @@ fn derivative(f: Fun, m: u32, s: Interval, c: Interval) -> Interval {
 impl Pz<1> {
     /// Enclosure of `{sin p : p ∈ self}` correlated with `self`.
     pub fn sin(&self, opts: &TaylorOptions) -> Pz<1> {
-        taylor(self, Fun::Sin, opts)
+        let [s] = taylor(self, [(Fun::Sin, opts)]);
+        s
     }
 
     /// Enclosure of `{cos p : p ∈ self}` correlated with `self`.
     pub fn cos(&self, opts: &TaylorOptions) -> Pz<1> {
-        taylor(self, Fun::Cos, opts)
+        let [c] = taylor(self, [(Fun::Cos, opts)]);
+        c
+    }
+
+    /// `(self.sin(sin_opts), self.cos(cos_opts))`, the same two PZs float
+    /// for float, with the powers of `P − c` formed once for both.
+    pub fn sin_cos(&self, sin_opts: &TaylorOptions, cos_opts: &TaylorOptions) -> (Pz<1>, Pz<1>) {
+        let [s, c] = taylor(self, [(Fun::Sin, sin_opts), (Fun::Cos, cos_opts)]);
+        (s, c)
     }
 }
 
-fn taylor(p: &Pz<1>, f: Fun, opts: &TaylorOptions) -> Pz<1> {
+fn trivial() -> Pz<1> {
+    Pz { rem: [1.0], ..Pz::scalar(0.0) }
+}
+
+/// The Taylor enclosures of several functions of one PZ. Every function
+/// sees the same sequence of powers `(P − c)^m` and factorials (each formed
+/// from the previous one by the same operation), so sharing them changes no
+/// float.
+fn taylor<const F: usize>(p: &Pz<1>, funs: [(Fun, &TaylorOptions); F]) -> [Pz<1>; F] {
     let c = p.center[0];
     let whole = p.to_interval();
     if !whole.is_bounded() {
-        return Pz { rem: [1.0], ..Pz::scalar(0.0) };
+        return std::array::from_fn(|_| trivial());
     }
     let (sc, cc) = sin_cos_point(c);
     let (sw, cw) = whole.sin_cos();
     // δ = P − c: same monomials and remainder, zero centre (exact).
     let delta = Pz { center: [0.0], ..p.clone() };
-
-    let mut out = Pz::scalar(0.0);
-    let mut power = Pz::scalar(1.0);
-    let mut inv_fact = Interval::ONE;
-    for m in 0..=opts.degree {
-        if m > 0 {
-            power = power.mul(&delta);
-            inv_fact = inv_fact / Interval::point(m as f64);
+    let top = funs.iter().map(|(_, o)| o.degree).max().unwrap_or(0) + 1;
+    // powers[m] = δ^m and inv_facts[m] ⊇ 1/m!, for m = 0..=top.
+    let mut powers = vec![Pz::scalar(1.0)];
+    let mut inv_facts = vec![Interval::ONE];
+    for m in 1..=top {
+        let next = powers[m as usize - 1].mul(&delta);
+        powers.push(next);
+        inv_facts.push(inv_facts[m as usize - 1] / Interval::point(m as f64));
+    }
+    funs.map(|(f, opts)| {
+        let mut out = Pz::scalar(0.0);
+        for m in 0..=opts.degree as usize {
+            let a = derivative(f, m as u32, sc, cc) * inv_facts[m];
+            out = out.add(&powers[m].scale_interval(a));
         }
-        let a = derivative(f, m, sc, cc) * inv_fact;
-        out = out.add(&power.scale_interval(a));
-    }
-    let d1 = opts.degree + 1;
-    let power = power.mul(&delta);
-    let inv_fact = inv_fact / Interval::point(d1 as f64);
-    let r = derivative(f, d1, sw, cw) * power.to_interval() * inv_fact;
-    if !r.is_bounded() {
-        // The power of P − c overflowed: only the trivial enclosure is left.
-        return Pz { rem: [1.0], ..Pz::scalar(0.0) };
-    }
-    let tail = match opts.remainder {
-        RemainderAs::Independent => Pz::from_interval(r, super::IntervalAs::Remainder).expect("bounded remainder"),
-        RemainderAs::Indeterminate(id) => Pz::scalar(r.mid()).add(&Pz::scalar_linear(0.0, r.rad(), id)),
-    };
-    let out = out.add(&tail);
-    // sin and cos never leave [-1, 1]: an enclosure that covers all of it is
-    // replaced by the constant [-1, 1], which is sound and no wider.
-    let hull = out.to_interval();
-    if hull.lo() <= -1.0 && hull.hi() >= 1.0 {
-        return Pz { rem: [1.0], ..Pz::scalar(0.0) };
-    }
-    out
+        let d1 = opts.degree + 1;
+        let r = derivative(f, d1, sw, cw) * powers[d1 as usize].to_interval() * inv_facts[d1 as usize];
+        if !r.is_bounded() {
+            // The power of P − c overflowed: only the trivial enclosure is left.
+            return trivial();
+        }
+        let tail = match opts.remainder {
+            RemainderAs::Independent => Pz::from_interval(r, super::IntervalAs::Remainder).expect("bounded remainder"),
+            RemainderAs::Indeterminate(id) => Pz::scalar(r.mid()).add(&Pz::scalar_linear(0.0, r.rad(), id)),
+        };
+        let out = out.add(&tail);
+        // sin and cos never leave [-1, 1]: an enclosure that covers all of it is
+        // replaced by the constant [-1, 1], which is sound and no wider.
+        let hull = out.to_interval();
+        if hull.lo() <= -1.0 && hull.hi() >= 1.0 {
+            return trivial();
+        }
+        out
+    })
 }

@@ -149,8 +149,8 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
         r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rotations[j]);
         if let Some(o) = &alg.reduce {
-            p = p.reduce(o);
-            r = r.reduce(o);
+            p = p.reduce_into(o);
+            r = r.reduce_into(o);
         }
         poses.push((p.clone(), r.clone()));
     }
