@@ -42,21 +42,28 @@ impl Interval {
 
     /// `{sin x : x ∈ self}`.
     pub fn sin(self) -> Interval {
-        periodic_range(self, Interval::ZERO, sin_point)
+        self.sin_cos().0
     }
 
     /// `{cos x : x ∈ self}` (`cos x = sin(x + π/2)`, critical points shifted).
     pub fn cos(self) -> Interval {
-        periodic_range(self, pio2(), cos_point)
+        self.sin_cos().1
     }
 
-    /// `(self.sin(), self.cos())`, equal to the two calls but with one
-    /// series evaluation per endpoint instead of two (rotations need both).
+    /// `(self.sin(), self.cos())`: both from one evaluation of the sine and
+    /// cosine series at each endpoint (rotations need both).
     pub fn sin_cos(self) -> (Interval, Interval) {
-        if self.is_point() && self.lo().is_finite() && self.lo().abs() <= MAX_REDUCIBLE {
-            return sin_cos_point(self.lo());
+        // Any interval wider than 6.3 > 2π covers a whole period; narrower ones
+        // are handled exactly by the search for extrema in `periodic_range`.
+        if !self.is_bounded() || self.mag() > MAX_REDUCIBLE || self.width() >= 6.3 {
+            return (Interval::UNIT, Interval::UNIT);
         }
-        (self.sin(), self.cos())
+        let (s_lo, c_lo) = sin_cos_point(self.lo());
+        if self.is_point() {
+            return (s_lo, c_lo);
+        }
+        let (s_hi, c_hi) = sin_cos_point(self.hi());
+        (periodic_range(self, Interval::ZERO, s_lo.hull(s_hi)), periodic_range(self, pio2(), c_lo.hull(c_hi)))
     }
 }
 
@@ -76,14 +83,6 @@ pub fn sin_cos_point(x: f64) -> (Interval, Interval) {
         _ => (-c, s),
     };
     (clamp_unit(s), clamp_unit(c))
-}
-
-fn sin_point(x: f64) -> Interval {
-    sin_cos_point(x).0
-}
-
-fn cos_point(x: f64) -> Interval {
-    sin_cos_point(x).1
 }
 
 fn clamp_unit(v: Interval) -> Interval {
@@ -145,19 +144,13 @@ fn symmetric(b: f64) -> Interval {
     Interval::from_rounded(-b, b)
 }
 
-/// Range of a `2π`-periodic function shaped like `sin(x + shift)` over `x`:
-/// the hull of the end values, plus `1` if a maximum `π/2 − shift + 2πm` may
-/// lie inside, plus `−1` if a minimum `−π/2 − shift + 2πm` may.
-fn periodic_range(x: Interval, shift: Interval, point: fn(f64) -> Interval) -> Interval {
-    // Any interval wider than 6.3 > 2π covers a whole period; narrower ones
-    // are handled exactly by the search for extrema below.
-    if !x.is_bounded() || x.mag() > MAX_REDUCIBLE || x.width() >= 6.3 {
-        return Interval::UNIT;
-    }
-    if x.is_point() {
-        return point(x.lo());
-    }
-    let mut out = point(x.lo()).hull(point(x.hi()));
+/// Range of a `2π`-periodic function shaped like `sin(x + shift)` over a
+/// bounded, non-point `x` narrower than `2π` within the reducible range,
+/// given `ends`, the hull of its enclosures at both endpoints: that hull,
+/// plus `1` if a maximum `π/2 − shift + 2πm` may lie inside, plus `−1` if a
+/// minimum `−π/2 − shift + 2πm` may.
+fn periodic_range(x: Interval, shift: Interval, ends: Interval) -> Interval {
+    let mut out = ends;
     let tau = pi() * 2.0;
     let may_contain = |peak: Interval| {
         // Is there an integer m with x.lo ≤ peak + 2πm ≤ x.hi for some value of

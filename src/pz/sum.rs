@@ -19,7 +19,7 @@ impl<const N: usize> Pz<N> {
         // none, or when their indeterminates are disjoint (every row is
         // non-zero in a lane the other side lacks): the table would append
         // both sides' rows in order and merge nothing, so append them directly.
-        let (rows, coeffs, merged) = if self.len() == 0 || other.len() == 0 || vars.len() == self.vars.len() + other.vars.len() {
+        let (rows, coeffs, merged) = if self.is_empty() || other.is_empty() || vars.len() == self.vars.len() + other.vars.len() {
             let mut rows = Vec::with_capacity(ra.len() + rb.len());
             rows.extend_from_slice(&ra);
             rows.extend_from_slice(&rb);

@@ -146,7 +146,7 @@ impl IDual {
 
     /// `sin` and `cos` together: `sin' = cos · x'`, `cos' = −sin · x'`.
     pub fn sin_cos(&self) -> (IDual, IDual) {
-        let (s, c) = (self.v.sin(), self.v.cos());
+        let (s, c) = self.v.sin_cos();
         let (mut ds, mut dc) = (*self, *self);
         ds.v = s;
         dc.v = c;
