@@ -334,3 +334,19 @@ fn interval_sin_cos_are_inclusion_isotone() {
     });
     tally.finish(MIN);
 }
+
+#[test]
+fn interval_mat_transpose_vec_equals_transpose_then_product_bit_for_bit() {
+    // `t_mul_vec` skips forming the transpose; it must give the same ends.
+    let mut r = rng(0x7a11);
+    let mut checked = 0;
+    for _ in 0..20_000 {
+        let m = IMat3(std::array::from_fn(|_| std::array::from_fn(|_| random_interval(&mut r))));
+        let v = IVec3(std::array::from_fn(|_| random_interval(&mut r)));
+        let (a, b) = (m.t_mul_vec(v), m.transpose().mul_vec(v));
+        let bits = |x: IVec3| x.0.map(|i| (i.lo().to_bits(), i.hi().to_bits()));
+        assert_eq!(bits(a), bits(b), "m = {m:?}, v = {v:?}");
+        checked += 1;
+    }
+    assert_eq!(checked, 20_000);
+}

@@ -231,6 +231,7 @@ impl Interval {
     }
 
     /// `self · s` for a float `s` (rounded outward).
+    #[inline]
     pub fn scale(self, s: f64) -> Self {
         // `self · [s, s]` by the sign case analysis, whose cases collapse for
         // a point factor: the same ends in the same roundings, either operand

@@ -26,7 +26,8 @@ impl IVec3 {
     }
 
     pub fn scale(self, s: Interval) -> IVec3 {
-        IVec3(self.0.map(|x| x * s))
+        let a = &self.0;
+        IVec3([a[0] * s, a[1] * s, a[2] * s])
     }
 
     pub fn hull(self, o: IVec3) -> IVec3 {
@@ -41,14 +42,16 @@ impl IVec3 {
 impl Add for IVec3 {
     type Output = IVec3;
     fn add(self, o: IVec3) -> IVec3 {
-        IVec3([0, 1, 2].map(|i| self.0[i] + o.0[i]))
+        let (a, b) = (&self.0, &o.0);
+        IVec3([a[0] + b[0], a[1] + b[1], a[2] + b[2]])
     }
 }
 
 impl Sub for IVec3 {
     type Output = IVec3;
     fn sub(self, o: IVec3) -> IVec3 {
-        IVec3([0, 1, 2].map(|i| self.0[i] - o.0[i]))
+        let (a, b) = (&self.0, &o.0);
+        IVec3([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
     }
 }
 

@@ -18,6 +18,31 @@ fn const_row_times(c: Vec3, v: &IVec3) -> Interval {
     v.0[0].scale(c[0]) + v.0[1].scale(c[1]) + v.0[2].scale(c[2])
 }
 
+/// `K²` and `I + K²` for the axis with `K = kf` (its skew matrix), formed
+/// once per axis and thread: every joint's rotation needs them, and a serial
+/// arm's axes repeat (all of the built-in arm's are `z`). A cache hit returns
+/// the matrices the computation gave for the same axis bits.
+fn axis_matrices(axis: Vec3, kf: &Mat3) -> (IMat3, IMat3) {
+    type Entry = Option<([u64; 3], IMat3, IMat3)>;
+    thread_local! {
+        static LAST: std::cell::Cell<Entry> = const { std::cell::Cell::new(None) };
+    }
+    let key = axis.map(f64::to_bits);
+    LAST.with(|last| {
+        if let Some((k, k2, base)) = last.get() {
+            if k == key {
+                return (k2, base);
+            }
+        }
+        // K² and s·K scale by K's floats: the same ends as the products with
+        // its point intervals.
+        let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));
+        let base = IMat3::IDENTITY + k2;
+        last.set(Some((key, k2, base)));
+        (k2, base)
+    })
+}
+
 impl Algebra for Intervals {
     type S = Interval;
     type V = IVec3;
@@ -54,7 +79,7 @@ impl Algebra for Intervals {
         v.scale(*s)
     }
     fn s_times_const_v(&self, s: &Interval, v: Vec3) -> IVec3 {
-        IVec3(v.map(|x| s.scale(x)))
+        IVec3([s.scale(v[0]), s.scale(v[1]), s.scale(v[2])])
     }
     fn v_dot_const(&self, v: &IVec3, a: Vec3) -> Interval {
         v.0[0].scale(a[0]) + v.0[1].scale(a[1]) + v.0[2].scale(a[2])
@@ -63,22 +88,21 @@ impl Algebra for Intervals {
         m.mul_vec(*v)
     }
     fn mt_vec(&self, m: &IMat3, v: &IVec3) -> IVec3 {
-        m.transpose().mul_vec(*v)
+        m.t_mul_vec(*v)
     }
     fn const_m_vec(&self, c: &Mat3, v: &IVec3) -> IVec3 {
-        IVec3(std::array::from_fn(|i| const_row_times(c[i], v)))
+        IVec3([const_row_times(c[0], v), const_row_times(c[1], v), const_row_times(c[2], v)])
     }
     fn const_mt_vec(&self, c: &Mat3, v: &IVec3) -> IVec3 {
-        IVec3(std::array::from_fn(|i| const_row_times([c[0][i], c[1][i], c[2][i]], v)))
+        let col = |i: usize| const_row_times([c[0][i], c[1][i], c[2][i]], v);
+        IVec3([col(0), col(1), col(2)])
     }
     fn rotation(&self, axis: Vec3, q: &Interval, _joint: usize) -> IMat3 {
-        // Rodrigues with K = axis^× (a point matrix): K² and s·K scale by
-        // K's floats, the same ends as the products with its point intervals.
+        // Rodrigues with K = axis^× (a point matrix).
         let [x, y, z] = axis;
         let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
-        let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));
+        let (k2, base) = axis_matrices(axis, &kf);
         let (s, c) = q.sin_cos();
-        let base = IMat3::IDENTITY + k2;
         IMat3(std::array::from_fn(|i| std::array::from_fn(|j| base.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j])))
     }
     fn s_param(&self, x: Interval) -> Interval {
