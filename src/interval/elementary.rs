@@ -75,7 +75,8 @@ pub fn sin_cos_point(x: f64) -> (Interval, Interval) {
     let n = (x / std::f64::consts::FRAC_PI_2).round();
     let xi = Interval::point(x);
     let r = (xi - Interval::point(n * PIO2_HI)) - Interval::point(n) * Interval::from_rounded(down(PIO2_TAIL), up(PIO2_TAIL));
-    let (s, c) = (sin_reduced(r), cos_reduced(r));
+    let r2 = r.sqr();
+    let (s, c) = (sin_reduced(r, r2), cos_reduced(r, r2));
     let (s, c) = match (n as i64).rem_euclid(4) {
         0 => (s, c),
         1 => (c, -s),
@@ -113,10 +114,10 @@ fn constants() -> &'static TaylorConstants {
 }
 
 /// `sin r` for a narrow `r` with `|r| ≤ π/4 + ε`: nested Taylor polynomial
-/// `r(1 − r²/(2·3)(1 − r²/(4·5)(…)))` plus the remainder `|r|^(2K+3)/(2K+3)!`.
-fn sin_reduced(r: Interval) -> Interval {
+/// `r(1 − r²/(2·3)(1 − r²/(4·5)(…)))` plus the remainder `|r|^(2K+3)/(2K+3)!`;
+/// `r2 = r.sqr()`, formed once for both series.
+fn sin_reduced(r: Interval, r2: Interval) -> Interval {
     let c = constants();
-    let r2 = r.sqr();
     let mut s = Interval::ONE;
     for k in (1..=TAYLOR_TERMS as usize).rev() {
         s = Interval::ONE - r2 * s * c.sin_steps[k];
@@ -125,9 +126,8 @@ fn sin_reduced(r: Interval) -> Interval {
 }
 
 /// `cos r`: `1 − r²/(1·2)(1 − r²/(3·4)(…))` plus `|r|^(2K+2)/(2K+2)!`.
-fn cos_reduced(r: Interval) -> Interval {
+fn cos_reduced(r: Interval, r2: Interval) -> Interval {
     let c = constants();
-    let r2 = r.sqr();
     let mut s = Interval::ONE;
     for k in (1..=TAYLOR_TERMS as usize).rev() {
         s = Interval::ONE - r2 * s * c.cos_steps[k];

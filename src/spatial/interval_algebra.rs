@@ -18,28 +18,30 @@ fn const_row_times(c: Vec3, v: &IVec3) -> Interval {
     v.0[0].scale(c[0]) + v.0[1].scale(c[1]) + v.0[2].scale(c[2])
 }
 
-/// `K²` and `I + K²` for the axis with `K = kf` (its skew matrix), formed
-/// once per axis and thread: every joint's rotation needs them, and a serial
-/// arm's axes repeat (all of the built-in arm's are `z`). A cache hit returns
-/// the matrices the computation gave for the same axis bits.
-fn axis_matrices(axis: Vec3, kf: &Mat3) -> (IMat3, IMat3) {
-    type Entry = Option<([u64; 3], IMat3, IMat3)>;
+/// `K = axis^×` (floats), `K²` and `I + K²` (intervals) of a joint axis,
+/// formed once per axis and thread: every joint's rotation needs them, and a
+/// serial arm's axes repeat (all of the built-in arm's are `z`). A cache hit
+/// returns what the computation gave for the same axis bits.
+fn axis_matrices(axis: Vec3) -> (Mat3, IMat3, IMat3) {
+    type Entry = Option<([u64; 3], Mat3, IMat3, IMat3)>;
     thread_local! {
         static LAST: std::cell::Cell<Entry> = const { std::cell::Cell::new(None) };
     }
     let key = axis.map(f64::to_bits);
     LAST.with(|last| {
-        if let Some((k, k2, base)) = last.get() {
+        if let Some((k, kf, k2, base)) = last.get() {
             if k == key {
-                return (k2, base);
+                return (kf, k2, base);
             }
         }
-        // K² and s·K scale by K's floats: the same ends as the products with
-        // its point intervals.
+        let [x, y, z] = axis;
+        let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
+        // K² scales by K's floats: the same ends as the products with its
+        // point intervals.
         let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));
         let base = IMat3::IDENTITY + k2;
-        last.set(Some((key, k2, base)));
-        (k2, base)
+        last.set(Some((key, kf, k2, base)));
+        (kf, k2, base)
     })
 }
 
@@ -98,10 +100,8 @@ impl Algebra for Intervals {
         IVec3([col(0), col(1), col(2)])
     }
     fn rotation(&self, axis: Vec3, q: &Interval, _joint: usize) -> IMat3 {
-        // Rodrigues with K = axis^× (a point matrix).
-        let [x, y, z] = axis;
-        let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
-        let (k2, base) = axis_matrices(axis, &kf);
+        // Rodrigues with K = axis^× (a point matrix); s·K scales by K's floats.
+        let (kf, k2, base) = axis_matrices(axis);
         let (s, c) = q.sin_cos();
         IMat3(std::array::from_fn(|i| std::array::from_fn(|j| base.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j])))
     }
