@@ -70,6 +70,21 @@ pub(crate) fn union_vars(a: &[IndetId], b: &[IndetId]) -> Vec<IndetId> {
     out
 }
 
+/// The non-zero lanes of one row word, lowest first, as `(lane, exponent)`:
+/// only those lanes are visited (a sparse row skips its zeros in one step).
+#[inline]
+pub(crate) fn nonzero_lanes(word: u64) -> impl Iterator<Item = (usize, u8)> {
+    let mut x = word;
+    std::iter::from_fn(move || {
+        (x != 0).then(|| {
+            let byte = (x.trailing_zeros() / 8) as usize;
+            let e = ((x >> (8 * byte)) & 0xff) as u8;
+            x &= !(0xffu64 << (8 * byte));
+            (byte, e)
+        })
+    })
+}
+
 /// Rewrite rows laid out over `from` into the layout over `to ⊇ from`
 /// (borrowed unchanged when the layouts agree).
 pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) -> std::borrow::Cow<'a, [u64]> {
@@ -92,12 +107,7 @@ pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) 
         let src = &rows[m * wf..(m + 1) * wf];
         let dst = &mut out[m * wt..(m + 1) * wt];
         for (w, &word) in src.iter().enumerate() {
-            // Visit only the non-zero lanes of the word.
-            let mut x = word;
-            while x != 0 {
-                let byte = (x.trailing_zeros() / 8) as usize;
-                let e = ((x >> (8 * byte)) & 0xff) as u8;
-                x &= !(0xffu64 << (8 * byte));
+            for (byte, e) in nonzero_lanes(word) {
                 set_lane(dst, pos[w * LANES + byte], e);
             }
         }

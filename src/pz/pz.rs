@@ -277,11 +277,7 @@ impl<const N: usize> Pz<N> {
     /// `false`; whether every visit returned `true`.
     pub fn all_factors(&self, i: usize, mut f: impl FnMut(IndetId, u8) -> bool) -> bool {
         for (w, &word) in self.row(i).iter().enumerate() {
-            let mut x = word;
-            while x != 0 {
-                let byte = (x.trailing_zeros() / 8) as usize;
-                let e = ((x >> (8 * byte)) & 0xff) as u8;
-                x &= !(0xffu64 << (8 * byte));
+            for (byte, e) in super::exponent::nonzero_lanes(word) {
                 if !f(self.vars[w * super::exponent::LANES + byte], e) {
                     return false;
                 }
