@@ -309,17 +309,18 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let (mut k_only, mut other) = (0usize, 0usize);
     let mut factors = Vec::new();
     for iv in &reach.intervals {
-        for i in 0..iv.force.len() {
+        let force = &iv.wrench().force;
+        for i in 0..force.len() {
             let mut visited = Vec::new();
-            assert!(iv.force.all_factors(i, |v, e| {
+            assert!(force.all_factors(i, |v, e| {
                 visited.push((v, e));
                 true
             }));
-            let lanes: Vec<_> = (0..iv.force.vars().len()).filter(|&l| iv.force.exponent(i, l) != 0).map(|l| (iv.force.vars()[l], iv.force.exponent(i, l))).collect();
+            let lanes: Vec<_> = (0..force.vars().len()).filter(|&l| force.exponent(i, l) != 0).map(|l| (force.vars()[l], force.exponent(i, l))).collect();
             assert_eq!(visited, lanes, "interval {} monomial {i}: all_factors", iv.index);
-            assert_eq!(iv.force.monomial(i), lanes, "interval {} monomial {i}: monomial", iv.index);
-            let want = waitr::constraints::k_factors(&iv.force.monomial(i), 7);
-            let got = waitr::constraints::k_factors_into(&iv.force, i, 7, &mut factors);
+            assert_eq!(force.monomial(i), lanes, "interval {} monomial {i}: monomial", iv.index);
+            let want = waitr::constraints::k_factors(&force.monomial(i), 7);
+            let got = waitr::constraints::k_factors_into(force, i, 7, &mut factors);
             assert_eq!(got, want.is_some(), "interval {} monomial {i}", iv.index);
             if let Some(w) = want {
                 assert_eq!(factors, w, "interval {} monomial {i}", iv.index);
@@ -414,7 +415,7 @@ fn reach_among_obstacles_keeps_the_full_sets_of_the_boxes_it_computes() {
     let among = reach_iteration_among(&model, &start, &full.settings, &tb, &obstacles).unwrap();
     let (mut kept, mut cleared, mut pz_kept_cleared) = (0usize, 0usize, 0usize);
     for (a, f) in among.intervals.iter().zip(&full.intervals) {
-        assert_eq!(format!("{:?}", (&a.force, &a.moment, &a.q, &a.qd)), format!("{:?}", (&f.force, &f.moment, &f.q, &f.qd)), "interval {}", f.index);
+        assert_eq!(format!("{:?}", (&a.wrench().force, &a.wrench().moment, &a.q, &a.qd)), format!("{:?}", (&f.wrench().force, &f.wrench().moment, &f.q, &f.qd)), "interval {}", f.index);
         let near = boxes_near_obstacles(&model, &f.q.iter().map(|p| p.to_interval()).collect::<Vec<_>>(), &obstacles);
         let wanted: Vec<&waitr::reach::Occupancy> = f.occupancy.iter().zip(&near).filter(|(_, n)| **n).map(|(o, _)| o).collect();
         assert_eq!(a.occupancy.len(), wanted.len(), "interval {}", f.index);
@@ -434,4 +435,32 @@ fn reach_among_obstacles_keeps_the_full_sets_of_the_boxes_it_computes() {
     // Without obstacles, nothing needs an occupancy.
     let bare = reach_iteration_among(&model, &start, &full.settings, &tb, &[]).unwrap();
     assert!(bare.intervals.iter().all(|iv| iv.occupancy.is_empty()));
+}
+
+#[test]
+fn reach_without_the_wrench_keeps_every_other_set_float_for_float() {
+    // The ARMOUR baseline skips the wrench; the rotations it forms on their
+    // own must give the occupancy the RNEA's forward pass gave, and the input
+    // and joint-state sets must not move either (a moving start, so that the
+    // sets depend on k, the tracking errors and time).
+    let model = builtin();
+    let tb = builtin_bounds();
+    let mut r = rng(73);
+    let mut compared = 0usize;
+    for _ in 0..3 {
+        let start = random_moving_start(&mut r);
+        let mut s = ReachSettings::for_model(&model);
+        s.plan.n_t = 12;
+        let with = reach_iteration(&model, &start, &s, &tb).unwrap();
+        s.wrench = false;
+        let without = reach_iteration(&model, &start, &s, &tb).unwrap();
+        for (a, b) in without.intervals.iter().zip(&with.intervals) {
+            assert!(a.wrench.is_none() && b.wrench.is_some(), "interval {}", b.index);
+            let rest = |x: &waitr::reach::IntervalReach| format!("{:?}", (&x.occupancy, &x.input, x.input_radius, x.rho_norm, x.c_norm, x.accel_dev, &x.q, &x.qd, x.t));
+            assert_eq!(rest(a), rest(b), "interval {}", b.index);
+            assert!(!a.occupancy.is_empty() && a.input.is_some(), "interval {}: nothing to compare", b.index);
+            compared += a.occupancy.len();
+        }
+    }
+    assert!(compared >= 3 * 12 * 11, "compared only {compared} swept boxes");
 }

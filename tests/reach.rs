@@ -75,8 +75,8 @@ fn h(f: &[f64; 3], n: &[f64; 3], mu: f64, radius: f64) -> [f64; 3] {
 /// constraint bounds above its contact functions?
 fn check_wrench(reach: &ReachSet, cons: &[ContactConstraint], i: usize, k: &[f64], f: &[f64; 3], n: &[f64; 3], mu: f64, radius: f64) -> Result<(), String> {
     let iv = &reach.intervals[i];
-    let fs = iv.force.slice_k(k).unwrap().sliced.interval();
-    let ns = iv.moment.slice_k(k).unwrap().sliced.interval();
+    let fs = iv.wrench().force.slice_k(k).unwrap().sliced.interval();
+    let ns = iv.wrench().moment.slice_k(k).unwrap().sliced.interval();
     for c in 0..3 {
         if !fs[c].contains(f[c]) || !ns[c].contains(n[c]) {
             return Err(format!("interval {i}: wrench ({f:?}, {n:?}) outside ({fs:?}, {ns:?})"));
@@ -262,7 +262,7 @@ fn reach_without_uncertainty_or_tracking_is_tight_on_the_nominal_plan() {
     let p = model.nominal_params(&Float);
     let mut worst_width: f64 = 0.0;
     for iv in &reach.intervals {
-        let fs = iv.force.slice_k(&k).unwrap().sliced.interval();
+        let fs = iv.wrench().force.slice_k(&k).unwrap().sliced.interval();
         for t in [iv.t.lo(), iv.t.mid(), iv.t.hi()] {
             let t = t.clamp(0.0, s.plan.t_f);
             let (q, qd, qdd) = plan.eval(t);
@@ -295,8 +295,8 @@ fn reach_tightness_ratio_is_finite_and_reported() {
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let plan = Plan::new(start.clone(), k.clone(), &s.plan);
         for iv in &reach.intervals {
-            let fs = iv.force.slice_k(&k).unwrap().sliced.interval();
-            let ns = iv.moment.slice_k(&k).unwrap().sliced.interval();
+            let fs = iv.wrench().force.slice_k(&k).unwrap().sliced.interval();
+            let ns = iv.wrench().moment.slice_k(&k).unwrap().sliced.interval();
             let (mut lo, mut hi) = ([f64::MAX; 6], [f64::MIN; 6]);
             for smp in 0..200 {
                 let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);

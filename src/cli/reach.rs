@@ -82,8 +82,8 @@ pub fn run(a: &ReachArgs) -> ExitCode {
         for iv in &reach.intervals {
             let c = ContactConstraint::new(iv, n, mu, radius, a.margin);
             let h = c.sound_upper(&k);
-            let f = iv.force.slice_k(&k)?.sliced.interval();
-            let m = iv.moment.slice_k(&k)?.sliced.interval();
+            let f = iv.wrench().force.slice_k(&k)?.sliced.interval();
+            let m = iv.wrench().moment.slice_k(&k)?.sliced.interval();
             accel_max = accel_max.max(iv.accel_dev);
             intervals.push(serde_json::json!({
                 "t": pair(iv.t), "force": f.map(pair), "moment": m.map(pair),

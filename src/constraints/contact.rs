@@ -461,14 +461,16 @@ pub struct ContactValues {
 impl ContactConstraint {
     /// # Panics
     /// Unless `μ ≥ 0`, the patch radius `≥ 0` and the margin `> 0` (the squared
-    /// slip and tip conditions are meaningful only with `f_z > 0`).
+    /// slip and tip conditions are meaningful only with `f_z > 0`), or if `r`
+    /// was computed without the contact wrench.
     #[track_caller]
     pub fn new(r: &IntervalReach, n_joints: usize, mu: f64, patch_radius: f64, margin: f64) -> Self {
         assert!(mu >= 0.0 && patch_radius >= 0.0 && margin > 0.0, "ContactConstraint::new: mu {mu}, radius {patch_radius}, margin {margin}");
-        let (fx, fy, fz) = (Component::from_pz(&r.force, 0, n_joints), Component::from_pz(&r.force, 1, n_joints), Component::from_pz(&r.force, 2, n_joints));
-        let (nx, ny) = (Component::from_pz(&r.moment, 0, n_joints), Component::from_pz(&r.moment, 1, n_joints));
-        let force_terms = KPolys::gather(&r.force, n_joints, [&fx.poly, &fy.poly, &fz.poly]);
-        let moment_terms = KPolys::gather(&r.moment, n_joints, [&nx.poly, &ny.poly]);
+        let w = r.wrench();
+        let (fx, fy, fz) = (Component::from_pz(&w.force, 0, n_joints), Component::from_pz(&w.force, 1, n_joints), Component::from_pz(&w.force, 2, n_joints));
+        let (nx, ny) = (Component::from_pz(&w.moment, 0, n_joints), Component::from_pz(&w.moment, 1, n_joints));
+        let force_terms = KPolys::gather(&w.force, n_joints, [&fx.poly, &fy.poly, &fz.poly]);
+        let moment_terms = KPolys::gather(&w.moment, n_joints, [&nx.poly, &ny.poly]);
         ContactConstraint {
             interval: r.index,
             t: r.t,

@@ -12,6 +12,7 @@ use crate::model::Model;
 use crate::reach::{reach_iteration_among, ReachSettings};
 use rayon::prelude::*;
 use crate::trajectory::{DesiredState, Plan};
+use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
 /// WAITR (all constraints) or the ARMOUR baseline (no contact constraints).
@@ -47,7 +48,7 @@ pub struct PlannerSettings {
 
 impl PlannerSettings {
     pub fn for_model(model: &Model, method: Method) -> Self {
-        PlannerSettings { method, reach: ReachSettings::for_model(model), normal_margin: 0.01, solver_margin: 1e-3, time_limit: None }
+        PlannerSettings { method, reach: ReachSettings { wrench: method == Method::Waitr, ..ReachSettings::for_model(model) }, normal_margin: 0.01, solver_margin: 1e-3, time_limit: None }
     }
 }
 
@@ -82,7 +83,15 @@ impl<'a> Planner<'a> {
     pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
         let model = self.model;
         let n = model.dof();
-        let reach = reach_iteration_among(model, start, &self.settings.reach, &self.bounds, &self.obstacles)?;
+        // The ARMOUR baseline has no contact constraints, so it skips the
+        // wrench sets; every set it does use comes out float for float the same.
+        let needs_wrench = self.settings.method == Method::Waitr;
+        let reach_settings = if self.settings.reach.wrench == needs_wrench {
+            Cow::Borrowed(&self.settings.reach)
+        } else {
+            Cow::Owned(ReachSettings { wrench: needs_wrench, ..self.settings.reach.clone() })
+        };
+        let reach = reach_iteration_among(model, start, &reach_settings, &self.bounds, &self.obstacles)?;
         let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
         // Each interval's constraints are built on their own (in parallel;
         // `collect` keeps the interval order).

@@ -7,7 +7,9 @@
 //!   the interval (from `ρ̄_i`, the mismatch bound over the interval's state
 //!   box, and `c̄_i ≥ ‖C‖` there);
 //! - the contact wrench: the ordinary PZ-RNEA of those states with interval
-//!   inertial parameters (the object feels the executed motion);
+//!   inertial parameters (the object feels the executed motion); skipped
+//!   when not asked for (the ARMOUR baseline), in which case the joint
+//!   rotations that the occupancy needs are formed on their own;
 //! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
 //!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters, or (the default,
 //!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
@@ -26,7 +28,7 @@ use crate::interval::round::{add_up, mul_up, sqrt_up};
 use crate::interval::Interval;
 use crate::model::Model;
 use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
-use crate::spatial::Pzs;
+use crate::spatial::{Algebra, Pzs};
 use crate::trajectory::{enclose_interval, DesiredState, PlanSettings};
 use rayon::prelude::*;
 
@@ -42,6 +44,10 @@ pub struct ReachSettings {
     pub cutoff: f64,
     /// Include the tracking error (off: the desired motion only).
     pub tracking: bool,
+    /// Compute the contact-wrench sets (off for the ARMOUR baseline, which
+    /// has no contact constraints: the joint rotations the occupancy needs
+    /// are then formed on their own, with the same floats).
+    pub wrench: bool,
     /// Also compute the nominal input enclosure (for torque limits).
     pub input: bool,
     /// Reduction inside the nominal-input PZ-RNEA (torque limits are rarely
@@ -67,6 +73,7 @@ impl ReachSettings {
             reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
             cutoff: 1e-5,
             tracking: true,
+            wrench: true,
             input: true,
             input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
             input_by_intervals: true,
@@ -80,14 +87,21 @@ impl ReachSettings {
     }
 }
 
+/// Force and moment the tray exerts on the object (contact frame, moment
+/// about the contact-frame origin).
+#[derive(Clone, Debug)]
+pub struct ContactWrench {
+    pub force: Pz<3>,
+    pub moment: Pz<3>,
+}
+
 /// Reachable sets over one time interval.
 #[derive(Clone, Debug)]
 pub struct IntervalReach {
     pub index: usize,
     pub t: Interval,
-    /// Force and moment the tray exerts on the object (contact frame).
-    pub force: Pz<3>,
-    pub moment: Pz<3>,
+    /// The contact wrench (`None` if not requested: `ReachSettings::wrench`).
+    pub wrench: Option<ContactWrench>,
     /// Nominal input per joint (`None` if not requested).
     pub input: Option<Vec<Pz<1>>>,
     /// `|u_j − τ_nom,j| ≤ input_radius` for the applied input.
@@ -102,6 +116,18 @@ pub struct IntervalReach {
     /// Joint-state enclosures (with tracking error).
     pub q: Vec<Pz<1>>,
     pub qd: Vec<Pz<1>>,
+}
+
+impl IntervalReach {
+    /// The contact-wrench sets.
+    ///
+    /// # Panics
+    /// If they were not computed (`ReachSettings::wrench` off): a caller that
+    /// needs them asks for them.
+    #[track_caller]
+    pub fn wrench(&self) -> &ContactWrench {
+        self.wrench.as_ref().expect("reachable sets computed without the contact wrench (ReachSettings::wrench)")
+    }
 }
 
 /// All intervals of one planning iteration.
@@ -144,12 +170,18 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let rho_norm = norm_up(&mismatch.rho(&qb, &qdb, &qdab, &qddab));
     let c_norm = crate::control::coriolis_norm_bound(model, &qb, &qdb);
     let accel_dev = if s.tracking { b.acceleration_deviation(rho_norm, c_norm) } else { 0.0 };
-    let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
 
     let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
     let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
-    let params = model.interval_params(&alg);
-    let ((force, moment), rotations) = object_wrench_and_rotations(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+    let (wrench, rotations) = if s.wrench {
+        let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
+        let params = model.interval_params(&alg);
+        let ((force, moment), rotations) = object_wrench_and_rotations(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
+        (Some(ContactWrench { force, moment }), rotations)
+    } else {
+        // The RNEA's forward pass forms exactly these, joint by joint.
+        (None, model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect())
+    };
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
     // float nominal torque's distance from the exact one the PZ encloses
     // (the controller checks it against the allowance), doubled to cover the
@@ -190,7 +222,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     } else {
         Vec::new()
     };
-    IntervalReach { index: i, t: enc.t, force, moment, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
+    IntervalReach { index: i, t: enc.t, wrench, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
 }
 
 /// The reachable sets of one planning iteration from the desired state `start`.

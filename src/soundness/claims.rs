@@ -274,8 +274,8 @@ fn reach_wrench(seed: u64, samples: u64) -> ClaimReport {
             let sys = sample_true_system(&model, r, vertex);
             let (f, n) = object_wrench(&Float, &model, &sys.params, &RneaInput { q: &q, qd: &qv, qd_aux: None, qdd: &qa, gravity: true });
             let iv = &reach.intervals[i];
-            let fs = iv.force.slice_k(&k).map(|x| x.sliced.interval()).unwrap_or([Interval::ENTIRE; 3]);
-            let ns = iv.moment.slice_k(&k).map(|x| x.sliced.interval()).unwrap_or([Interval::ENTIRE; 3]);
+            let fs = iv.wrench().force.slice_k(&k).map(|x| x.sliced.interval()).unwrap_or([Interval::ENTIRE; 3]);
+            let ns = iv.wrench().moment.slice_k(&k).map(|x| x.sliced.interval()).unwrap_or([Interval::ENTIRE; 3]);
             let what = |c: &str| format!("batch {b}: start {start:?}, k {k:?}, interval {i}, t {time}: {c}");
             for c in 0..3 {
                 t.check(in_interval(fs[c], f[c]), || what(&format!("force[{c}] {} outside {:?}", f[c], fs[c])));
@@ -290,7 +290,7 @@ fn reach_wrench(seed: u64, samples: u64) -> ClaimReport {
             t.check(h[2] <= sound.tip + tol(h[2]), || what(&format!("h_tip {} above {}", h[2], sound.tip)));
         }
         // Width of f_z over all k (interval 16) against the sampled range of f_z.
-        t.ratio(reach.intervals[16].force.interval()[2].width(), range[1] - range[0]);
+        t.ratio(reach.intervals[16].wrench().force.interval()[2].width(), range[1] - range[0]);
         t
     });
     t.report("reach_wrench", seed)
