@@ -116,30 +116,68 @@ pub(crate) fn remap_rows<'a>(rows: &'a [u64], from: &[IndetId], to: &[IndetId]) 
 }
 
 /// Accumulates `(row, coefficient)` pairs, adding coefficients of equal rows.
-/// Open addressing over a power-of-two table sized once, so inserting does
-/// not allocate per monomial.
+/// Open addressing over a power-of-two table, so inserting does not allocate
+/// per monomial. The entries come out in the order their rows first arrived,
+/// whatever the table's size or hash: the table only finds them.
+///
+/// The table is borrowed from a per-thread pool and handed back on drop. Its
+/// slots carry the number of the accumulator that filled them (`epoch`), so
+/// a new accumulator starts empty without clearing any slot.
 pub(crate) struct MonoAcc<const N: usize> {
     w: usize,
     shift: u32,
-    slots: Vec<u32>,
-    pub(crate) rows: Vec<u64>,
-    pub(crate) coeffs: Vec<[f64; N]>,
+    /// `slots[..mask + 1]` is this accumulator's table: `epoch << 32 | entry`
+    /// where filled, anything with another epoch where free.
+    slots: Vec<u64>,
+    mask: usize,
+    epoch: u32,
+    rows: Vec<u64>,
+    coeffs: Vec<[f64; N]>,
     /// Whether any two entries were added together (i.e. rounding happened).
-    pub(crate) merged: bool,
+    merged: bool,
+}
+
+/// A thread's spare slot table and the last epoch it handed out.
+#[derive(Default)]
+struct SlotPool {
+    slots: Vec<u64>,
+    epoch: u32,
+}
+
+thread_local! {
+    static SLOT_POOL: std::cell::Cell<SlotPool> = std::cell::Cell::new(SlotPool::default());
 }
 
 impl<const N: usize> MonoAcc<N> {
     /// Room for up to `max_entries` distinct rows of `w` words.
     pub(crate) fn new(w: usize, max_entries: usize) -> Self {
         let cap = (2 * max_entries.max(4)).next_power_of_two();
+        let SlotPool { mut slots, epoch } = SLOT_POOL.take();
+        let mut epoch = epoch.wrapping_add(1);
+        if epoch == 0 {
+            // After 2³² accumulators on this thread a stale slot could carry
+            // the new epoch: clear them all once (epoch 0 is never handed out).
+            slots.fill(0);
+            epoch = 1;
+        }
+        if slots.len() < cap {
+            slots.resize(cap, 0);
+        }
         MonoAcc {
             w,
             shift: 64 - cap.trailing_zeros(),
-            slots: vec![u32::MAX; cap],
+            slots,
+            mask: cap - 1,
+            epoch,
             rows: Vec::with_capacity(max_entries * w),
             coeffs: Vec::with_capacity(max_entries),
             merged: false,
         }
+    }
+
+    /// The accumulated rows and coefficients, and whether any merged.
+    pub(crate) fn into_parts(mut self) -> (Vec<u64>, Vec<[f64; N]>, bool) {
+        (std::mem::take(&mut self.rows), std::mem::take(&mut self.coeffs), self.merged)
     }
 
     /// The slot where probing for `key` starts.
@@ -157,17 +195,17 @@ impl<const N: usize> MonoAcc<N> {
     /// that a constant `w` unrolls the word loops.
     #[inline(always)]
     fn insert(&mut self, w: usize, key: &[u64], c: [f64; N]) {
-        let mask = self.slots.len() - 1;
+        let mask = self.mask;
         let mut s = self.hash(key);
         loop {
-            let idx = self.slots[s];
-            if idx == u32::MAX {
-                self.slots[s] = self.coeffs.len() as u32;
+            let tag = self.slots[s];
+            if (tag >> 32) as u32 != self.epoch {
+                self.slots[s] = (u64::from(self.epoch) << 32) | self.coeffs.len() as u64;
                 self.rows.extend_from_slice(key);
                 self.coeffs.push(c);
                 return;
             }
-            let i = idx as usize;
+            let i = (tag & 0xffff_ffff) as usize;
             // Word by word: with `w` a constant of the caller this unrolls,
             // where a slice comparison would call `bcmp`.
             let row = &self.rows[i * w..(i + 1) * w];
@@ -195,5 +233,60 @@ impl<const N: usize> MonoAcc<N> {
     pub(crate) fn add_fixed<const W: usize>(&mut self, key: &[u64; W], c: [f64; N]) {
         debug_assert_eq!(W, self.w);
         self.insert(W, key, c)
+    }
+}
+
+impl<const N: usize> Drop for MonoAcc<N> {
+    fn drop(&mut self) {
+        let slots = std::mem::take(&mut self.slots);
+        SLOT_POOL.set(SlotPool { slots, epoch: self.epoch });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows of one word, `count` distinct ones, each added `times` times with
+    /// coefficient 1 (so each entry sums to `times`).
+    fn fill(acc: &mut MonoAcc<1>, count: u64, times: usize) {
+        for _ in 0..times {
+            for r in 1..=count {
+                acc.add(&[r * 0x0101], [1.0]);
+            }
+        }
+    }
+
+    fn expect(parts: (Vec<u64>, Vec<[f64; 1]>, bool), count: u64, times: usize) {
+        let (rows, coeffs, merged) = parts;
+        assert_eq!(rows, (1..=count).map(|r| r * 0x0101).collect::<Vec<_>>(), "rows in order of arrival");
+        assert!(coeffs.iter().all(|c| c[0] == times as f64), "{coeffs:?}");
+        assert_eq!(merged, times > 1);
+    }
+
+    /// A pooled table starts empty for every accumulator: after others, nested
+    /// in another, after a larger or a smaller one, and across the wrap of
+    /// the epoch counter (where stale slots must be cleared).
+    #[test]
+    fn pooled_tables_start_empty() {
+        for (count, times) in [(40, 3), (5, 1), (300, 2), (7, 4)] {
+            let mut acc = MonoAcc::<1>::new(1, count as usize);
+            fill(&mut acc, count, times);
+            expect(acc.into_parts(), count, times);
+        }
+        let mut outer = MonoAcc::<1>::new(1, 20);
+        fill(&mut outer, 20, 2);
+        let mut inner = MonoAcc::<1>::new(1, 20);
+        fill(&mut inner, 10, 1);
+        expect(inner.into_parts(), 10, 1);
+        fill(&mut outer, 20, 1);
+        expect(outer.into_parts(), 20, 3);
+        // Every slot tagged with epoch 1 and entry 0, and the counter about to
+        // wrap: without the clear, each new row would look like entry 0.
+        SLOT_POOL.set(SlotPool { slots: vec![1u64 << 32; 64], epoch: u32::MAX });
+        let mut acc = MonoAcc::<1>::new(1, 16);
+        assert_eq!(acc.epoch, 1);
+        fill(&mut acc, 16, 2);
+        expect(acc.into_parts(), 16, 2);
     }
 }

@@ -139,7 +139,10 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
                 }
             }
         }
-        (acc.rows, acc.coeffs)
+        {
+            let (rows, coeffs, _) = acc.into_parts();
+            (rows, coeffs)
+        }
     };
 
     let ap = p.abs_sum_up();

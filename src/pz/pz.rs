@@ -103,14 +103,15 @@ impl<const N: usize> Pz<N> {
         }
         // Merging sums at most `terms.len() + 1` numbers per coefficient;
         // without any merge every coefficient is exact.
+        let (rows, coeffs, merged) = acc.into_parts();
         let mut rem = rem;
-        if acc.merged || center_merged {
+        if merged || center_merged {
             let depth = terms.len() + 1;
             for k in 0..N {
                 rem[k] = add_up(rem[k], crate::interval::round::dot_error_up(abs_sum[k], depth, 0));
             }
         }
-        Ok(Pz::from_parts(vars, center, acc.rows, acc.coeffs, rem).prune())
+        Ok(Pz::from_parts(vars, center, rows, coeffs, rem).prune())
     }
 
     /// Enclose a box: each component `[lo, hi]` becomes `mid + rad · x` with a

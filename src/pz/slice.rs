@@ -77,7 +77,8 @@ impl<const N: usize> Pz<N> {
         let depth = max_degree + self.len() + 1;
         let products = 2 * max_degree * (self.len() + 1);
         let rem = std::array::from_fn(|k| add_up(self.rem[k], dot_error_up(a[k], depth, products)));
-        Ok(Pz::from_parts(vars, center, acc.rows, acc.coeffs, rem).prune())
+        let (rows, coeffs, _) = acc.into_parts();
+        Ok(Pz::from_parts(vars, center, rows, coeffs, rem).prune())
     }
 
     /// Slice every `k_j` at `k[j]` and return the gradient of the sliced

@@ -86,7 +86,7 @@ fn merge_by_table<const N: usize>(w: usize, ra: &[u64], ca: &[[f64; N]], rb: &[u
     for (i, c) in cb.iter().enumerate() {
         acc.add(&rb[i * w..(i + 1) * w], *c);
     }
-    (acc.rows, acc.coeffs, acc.merged)
+    acc.into_parts()
 }
 
 impl<const N: usize> Add for &Pz<N> {
