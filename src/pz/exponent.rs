@@ -236,9 +236,16 @@ impl<const N: usize> MonoAcc<N> {
     }
 }
 
+/// Largest table a thread keeps for reuse (8 MiB of slots); a larger one,
+/// from an unreduced product of big PZs, is freed when its accumulator ends.
+const POOL_MAX_SLOTS: usize = 1 << 20;
+
 impl<const N: usize> Drop for MonoAcc<N> {
     fn drop(&mut self) {
-        let slots = std::mem::take(&mut self.slots);
+        let mut slots = std::mem::take(&mut self.slots);
+        if slots.len() > POOL_MAX_SLOTS {
+            slots = Vec::new();
+        }
         SLOT_POOL.set(SlotPool { slots, epoch: self.epoch });
     }
 }
@@ -288,5 +295,16 @@ mod tests {
         assert_eq!(acc.epoch, 1);
         fill(&mut acc, 16, 2);
         expect(acc.into_parts(), 16, 2);
+        // A table above the pool's limit is not kept, but the epochs go on.
+        let big = MonoAcc::<1>::new(1, POOL_MAX_SLOTS);
+        let e = big.epoch;
+        drop(big);
+        let pool = SLOT_POOL.take();
+        assert!(pool.slots.is_empty() && pool.epoch == e);
+        SLOT_POOL.set(pool);
+        let mut acc = MonoAcc::<1>::new(1, 8);
+        assert_eq!(acc.epoch, e + 1);
+        fill(&mut acc, 8, 2);
+        expect(acc.into_parts(), 8, 2);
     }
 }
