@@ -19,6 +19,10 @@ fn collision(c: &mut Criterion) {
     without.occupancy_generators = 0;
     c.bench_function("reach: wrench only (no occupancy), 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &without, &tb).unwrap()));
     c.bench_function("reach: wrench + occupancy of 11 boxes, 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &with_occ, &tb).unwrap()));
+    // The occupancy on its own (as the ARMOUR baseline computes it): joint
+    // states, rotations, the mismatch and Coriolis bounds and the swept boxes.
+    let occ_only = ReachSettings { wrench: false, ..with_occ.clone() };
+    c.bench_function("reach: occupancy of 11 boxes without the wrench, 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &occ_only, &tb).unwrap()));
     let r = reach_iteration(&model, &start, &with_occ, &tb).unwrap();
     // 10 obstacles close to the arm: 0.15 m beside the swept boxes' centres.
     let centres: Vec<[f64; 3]> = r.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
@@ -57,10 +61,13 @@ fn reach(c: &mut Criterion) {
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
     let start = DesiredState { q: vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0], qd: vec![0.2; 7], qdd: vec![0.3; 7] };
+    // The defaults sweep the collision boxes too; these rows leave them out
+    // (the `collision` group times them).
     let mut wrench_only = ReachSettings::for_model(&model);
     wrench_only.input = false;
+    wrench_only.occupancy_generators = 0;
     c.bench_function("reach: contact wrench, 128 intervals (cap 200)", |b| b.iter(|| reach_iteration(&model, black_box(&start), &wrench_only, &tb).unwrap()));
-    let full = ReachSettings::for_model(&model);
+    let full = ReachSettings { input: true, ..wrench_only.clone() };
     c.bench_function("reach: contact wrench + nominal input, 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &full, &tb).unwrap()));
     let mut small = wrench_only.clone();
     small.reduce.max_monomials = 48;
