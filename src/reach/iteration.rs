@@ -178,9 +178,11 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         let params = model.interval_params(&alg);
         let ((force, moment), rotations) = object_wrench_and_rotations(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
         (Some(ContactWrench { force, moment }), rotations)
-    } else {
+    } else if s.occupancy_generators > 0 {
         // The RNEA's forward pass forms exactly these, joint by joint.
         (None, model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect())
+    } else {
+        (None, Vec::new())
     };
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
     // float nominal torque's distance from the exact one the PZ encloses
