@@ -163,8 +163,13 @@ fn planner_never_certifies_a_rejected_candidate() {
     // included: ε_p on 7 joints moves the tray by centimetres), but close
     // enough that the sweep of k_1 = 1 toward it cannot be certified.
     let ob = first_clear(&model, &start, 0.06, |a| vec![BoxObstacle::axis_aligned(rotated_z(tray, a), [0.01, 0.01, 0.01])]);
-    let p = planner(&model, Method::Waitr, ob);
+    let p = planner(&model, Method::Waitr, ob.clone());
     let problem = p.problem(&DesiredState::at_rest(start.clone()), &end).unwrap();
+    // ARMOUR skips the wrench sets; its collision and limit constraints are
+    // WAITR's, float for float.
+    let armour = planner(&model, Method::Armour, ob).problem(&DesiredState::at_rest(start.clone()), &end).unwrap();
+    assert!(!problem.collision.is_empty() && !problem.limits.is_empty(), "nothing to compare");
+    assert_eq!(format!("{:?}", (&armour.limits, &armour.collision)), format!("{:?}", (&problem.limits, &problem.collision)));
     let mut hit = vec![0.0; 7];
     hit[0] = 1.0;
     let r = problem.certify(&hit).unwrap_err();
