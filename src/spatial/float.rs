@@ -24,6 +24,12 @@ pub fn mat_t(a: &Mat3) -> Mat3 {
     std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
 }
 
+/// The cross-product matrix `v^×` (`v^× w = v × w`).
+pub fn skew(v: Vec3) -> Mat3 {
+    let [x, y, z] = v;
+    [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+}
+
 pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
@@ -42,8 +48,7 @@ pub fn rpy_to_matrix(rpy: Vec3) -> Mat3 {
 
 /// Rodrigues' rotation `I + s K + (1 − c) K²` with `K = axis^×`.
 pub fn rot_axis_angle(axis: Vec3, s: f64, c: f64) -> Mat3 {
-    let [x, y, z] = axis;
-    let k = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
+    let k = skew(axis);
     let k2 = mat_mul(&k, &k);
     std::array::from_fn(|i| std::array::from_fn(|j| IDENTITY[i][j] + k2[i][j] + s * k[i][j] - c * k2[i][j]))
 }

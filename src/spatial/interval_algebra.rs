@@ -34,8 +34,7 @@ fn axis_matrices(axis: Vec3) -> (Mat3, IMat3, IMat3) {
                 return (kf, k2, base);
             }
         }
-        let [x, y, z] = axis;
-        let kf = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
+        let kf = super::float::skew(axis);
         // K² scales by K's floats: the same ends as the products with its
         // point intervals.
         let k2 = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| iv(kf[i][0]).scale(kf[0][j]) + iv(kf[i][1]).scale(kf[1][j]) + iv(kf[i][2]).scale(kf[2][j]))));

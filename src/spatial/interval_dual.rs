@@ -258,8 +258,7 @@ impl Algebra for IntervalDuals {
     /// derivative of each entry `(cos q · K − (−sin q) · K²) q'` from
     /// [`IDual::sin_cos`].
     fn rotation(&self, axis: Vec3, q: &IDual, _joint: usize) -> DMat3 {
-        let [x, y, z] = axis;
-        let k = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]];
+        let k = super::float::skew(axis);
         let ki = IMat3::from_f64(k);
         let k2 = ki.mul_mat(ki);
         let base = IMat3::IDENTITY + k2;
