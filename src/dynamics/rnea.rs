@@ -35,7 +35,8 @@ pub struct RneaOutput<A: Algebra> {
 /// Motion of the previous body in the forward pass.
 struct Motion<A: Algebra> {
     omega: A::V,
-    omega_aux: A::V,
+    /// `None` without auxiliary signals, where `ω_a = ω` (not copied).
+    omega_aux: Option<A::V>,
     omega_dot: A::V,
     accel: A::V,
 }
@@ -82,7 +83,7 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, sets: &[&[BodyParams<A>]], i
 
     let zero = alg.v_const([0.0; 3]);
     let g = if input.gravity { model.gravity } else { [0.0; 3] };
-    let mut prev = Motion::<A> { omega: zero.clone(), omega_aux: zero.clone(), omega_dot: zero, accel: alg.v_const(g) };
+    let mut prev = Motion::<A> { omega: zero.clone(), omega_aux: (!same_aux).then(|| zero.clone()), omega_dot: zero, accel: alg.v_const(g) };
     let mut rots: Vec<Option<A::M>> = Vec::with_capacity(bodies);
     let mut forces: Vec<Vec<Option<(A::V, A::V)>>> = sets.iter().map(|_| Vec::with_capacity(bodies)).collect();
 
@@ -101,31 +102,33 @@ fn forward_pass<A: Algebra>(alg: &A, model: &Model, sets: &[&[BodyParams<A>]], i
         // Linear acceleration of this frame's origin (parent's angular terms).
         let parent_lin = alg.v_add(
             &alg.v_add(&prev.accel, &alg.cross(&prev.omega_dot, &pv)),
-            &alg.cross(&prev.omega, &alg.cross(&prev.omega_aux, &pv)),
+            &alg.cross(&prev.omega, &alg.cross(prev.omega_aux.as_ref().unwrap_or(&prev.omega), &pv)),
         );
         let accel = to_child(alg, origin, rot.as_ref(), &parent_lin);
         let w_in = to_child(alg, origin, rot.as_ref(), &prev.omega);
         // Without auxiliary signals ω_a = ω: the same value, computed once.
-        let wa_in = if same_aux { w_in.clone() } else { to_child(alg, origin, rot.as_ref(), &prev.omega_aux) };
+        let wa_in = prev.omega_aux.as_ref().map(|wa| to_child(alg, origin, rot.as_ref(), wa));
         let wd_in = to_child(alg, origin, rot.as_ref(), &prev.omega_dot);
         let (omega, omega_aux, omega_dot) = match axis {
             Some(z) => {
                 let qd_z = alg.s_times_const_v(&input.qd[b], z);
                 let omega = alg.v_add(&w_in, &qd_z);
-                let omega_aux = if same_aux { omega.clone() } else { alg.v_add(&wa_in, &alg.s_times_const_v(&qd_aux[b], z)) };
-                (omega, omega_aux, alg.v_add(&alg.v_add(&wd_in, &alg.cross(&wa_in, &qd_z)), &alg.s_times_const_v(&input.qdd[b], z)))
+                let omega_aux = wa_in.as_ref().map(|wa| alg.v_add(wa, &alg.s_times_const_v(&qd_aux[b], z)));
+                let omega_dot = alg.v_add(&alg.v_add(&wd_in, &alg.cross(wa_in.as_ref().unwrap_or(&w_in), &qd_z)), &alg.s_times_const_v(&input.qdd[b], z));
+                (omega, omega_aux, omega_dot)
             }
             None => (w_in, wa_in, wd_in),
         };
+        let wa = omega_aux.as_ref().unwrap_or(&omega);
         for (params, out) in sets.iter().zip(&mut forces) {
             let par = &params[b];
             if all_forces || b + 1 == bodies {
                 let accel_com = alg.v_add(
                     &alg.v_add(&accel, &alg.cross(&omega_dot, &par.com)),
-                    &alg.cross(&omega, &alg.cross(&omega_aux, &par.com)),
+                    &alg.cross(&omega, &alg.cross(wa, &par.com)),
                 );
                 let force = alg.v_scale(&par.mass, &accel_com);
-                let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(&omega_aux, &alg.m_vec(&par.inertia, &omega)));
+                let moment = alg.v_add(&alg.m_vec(&par.inertia, &omega_dot), &alg.cross(wa, &alg.m_vec(&par.inertia, &omega)));
                 out.push(Some((force, moment)));
             } else {
                 out.push(None);

@@ -84,18 +84,26 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
 /// a planning iteration: 4.6× fewer terms, at most 0.2 mm wider.
 pub const CENTRE_FOLD_BELOW: f64 = 1e-5;
 
+/// A key whose ascending order is the descending order of `f64::total_cmp`.
+fn descending_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    // total_cmp's order on the bits: flip all bits of negatives, the sign bit of the rest.
+    let ascending = if b >> 63 == 1 { !b } else { b | (1 << 63) };
+    !ascending
+}
+
 /// Keep the `max` largest generators, box the rest (exact upper sums per axis).
 fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     if gens.len() <= max {
         return gens;
     }
     let keep = max.saturating_sub(3);
-    // Largest first, ties in their original order (a stable sort: its result
-    // is unique), each generator's size computed once.
-    let size: Vec<f64> = gens.iter().map(|g| g[0].abs() + g[1].abs() + g[2].abs()).collect();
-    let mut order: Vec<usize> = (0..gens.len()).collect();
-    order.sort_by(|&a, &b| size[b].total_cmp(&size[a]));
-    let mut gens: Vec<Vec3> = order.iter().map(|&i| gens[i]).collect();
+    // Largest first, ties in their original order: the order of a stable
+    // sort by decreasing size, which is unique. Sorting (size key, index)
+    // pairs without stability gives that same order, faster.
+    let mut order: Vec<(u64, u32)> = gens.iter().enumerate().map(|(i, g)| (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32)).collect();
+    order.sort_unstable();
+    let mut gens: Vec<Vec3> = order.iter().map(|&(_, i)| gens[i as usize]).collect();
     let mut boxed = [0.0f64; 3];
     for g in &gens[keep..] {
         for c in 0..3 {
@@ -205,4 +213,60 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators), center_terms });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn descending_key_orders_as_reversed_total_cmp() {
+        let xs = [0.0, -0.0, 1.0, -1.0, f64::MIN_POSITIVE, 5e-324, -5e-324, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN, 1e300, -1e-300, 0.5];
+        let mut pairs = 0;
+        for a in xs {
+            for b in xs {
+                assert_eq!(descending_key(a).cmp(&descending_key(b)), b.total_cmp(&a), "{a} vs {b}");
+                pairs += 1;
+            }
+        }
+        assert_eq!(pairs, xs.len() * xs.len());
+    }
+
+    /// The generators `box_excess` keeps, in its order, and the boxed sums
+    /// are those of a stable sort by decreasing size (ties and all).
+    #[test]
+    fn box_excess_keeps_the_stable_sort_order() {
+        let mut next = crate::test_rng::xorshift64(11);
+        let mut ties = 0;
+        for trial in 0..200 {
+            let n = 1 + trial % 60;
+            // Few distinct magnitudes, so that many sizes tie.
+            let gens: Vec<Vec3> = (0..n).map(|_| std::array::from_fn(|_| ((next() % 4) as f64 - 1.5) * 0.25)).collect();
+            let size: Vec<f64> = gens.iter().map(|g| g[0].abs() + g[1].abs() + g[2].abs()).collect();
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&a, &b| size[b].total_cmp(&size[a]));
+            ties += order.windows(2).filter(|w| size[w[0]] == size[w[1]]).count();
+            let max = 3 + trial % 10;
+            let got = box_excess(gens.clone(), max);
+            if n <= max {
+                assert_eq!(got, gens);
+                continue;
+            }
+            let keep = max - 3;
+            let mut want: Vec<Vec3> = order[..keep].iter().map(|&i| gens[i]).collect();
+            let mut boxed = [0.0f64; 3];
+            for &i in &order[keep..] {
+                for c in 0..3 {
+                    boxed[c] = add_up_nonneg(boxed[c], gens[i][c].abs());
+                }
+            }
+            for c in 0..3 {
+                let mut e = [0.0; 3];
+                e[c] = boxed[c];
+                want.push(e);
+            }
+            assert_eq!(got.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), "trial {trial}");
+        }
+        assert!(ties > 1000, "the cases must exercise ties ({ties})");
+    }
 }
