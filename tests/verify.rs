@@ -515,8 +515,8 @@ fn verify_layering() {
     let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/certificate/verify.rs")).unwrap();
     let bad = layering_violations(&src);
     assert!(bad.is_empty(), "verify.rs imports set code: {bad:?}");
-    // Its only `use`s are the allowed modules.
-    let allowed = ["super::format", "crate::interval", "crate::model", "crate::dynamics", "crate::trajectory", "crate::control", "crate::spatial", "crate::error", "std::"];
+    // Its only `use`s are the allowed modules (and, in its unit tests, its own items).
+    let allowed = ["super::*;", "super::format", "crate::interval", "crate::model", "crate::dynamics", "crate::trajectory", "crate::control", "crate::spatial", "crate::error", "std::"];
     for l in src.lines().filter(|l| l.trim_start().starts_with("use ")) {
         let path = l.trim_start().trim_start_matches("use ");
         assert!(allowed.iter().any(|a| path.starts_with(a)), "verify.rs: {l}");

@@ -34,7 +34,7 @@ use crate::interval::round::{add_up, mul_up, sqrt_up, sub_up};
 use crate::interval::{IMat3, IVec3, Interval};
 use crate::model::{BodyParams, Inertial, Model};
 use crate::spatial::interval_dual::MAX_VARS;
-use crate::spatial::{Algebra, Float, IDual, IntervalDuals, Intervals};
+use crate::spatial::{cross, Algebra, Float, IDual, IntervalDuals, Intervals, Vec3};
 use crate::trajectory::{enclose_plan_interval, DesiredState, Plan, PlanSettings};
 use std::time::Instant;
 
@@ -990,6 +990,17 @@ impl<'m> Verifier<'m> {
     /// bound`: negative iff every pair is proved apart for every joint
     /// position in `q`. `+∞` when a box cannot be placed; `−∞` without obstacles.
     fn collision_value(&self, q: &[Interval], obstacles: &[BoxObstacle]) -> f64 {
+        self.collision_value_with(q, obstacles, true)
+    }
+
+    /// [`Verifier::collision_value`] with the interval axes only (`exact_axes`
+    /// off), as the verifier had it before: kept for the test that compares.
+    #[cfg(test)]
+    fn collision_value_interval_axes(&self, q: &[Interval], obstacles: &[BoxObstacle]) -> f64 {
+        self.collision_value_with(q, obstacles, false)
+    }
+
+    fn collision_value_with(&self, q: &[Interval], obstacles: &[BoxObstacle], exact_axes: bool) -> f64 {
         if obstacles.is_empty() {
             return f64::NEG_INFINITY;
         }
@@ -1001,8 +1012,13 @@ impl<'m> Verifier<'m> {
             let centre = *p + r.mul_vec(IVec3::from_f64(b.center));
             let axes: [IVec3; 3] = std::array::from_fn(|k| IVec3([r.0[0][k], r.0[1][k], r.0[2][k]]));
             let gens: [IVec3; 3] = std::array::from_fn(|k| axes[k].scale(Interval::point(b.half_extents[k])));
+            // The same axes at the box's midpoint rotation, as exact vectors:
+            // a fixed axis keeps the rotation's spread out of `L·(c_b − c_a)`,
+            // where it would be multiplied by the distance between the centres.
+            let mid_axes: [Vec3; 3] = std::array::from_fn(|k| axes[k].0.map(|x| x.mid()));
             for o in obstacles {
-                let o_axes: [IVec3; 3] = std::array::from_fn(|k| IVec3::from_f64([o.rotation[0][k], o.rotation[1][k], o.rotation[2][k]]));
+                let o_cols: [Vec3; 3] = std::array::from_fn(|k| [o.rotation[0][k], o.rotation[1][k], o.rotation[2][k]]);
+                let o_axes: [IVec3; 3] = o_cols.map(IVec3::from_f64);
                 let o_gens: [IVec3; 3] = std::array::from_fn(|k| o_axes[k].scale(Interval::point(o.half_extents[k])));
                 let dvec = IVec3::from_f64(o.center) - centre;
                 let mut cand: Vec<IVec3> = axes.iter().chain(&o_axes).copied().collect();
@@ -1010,6 +1026,9 @@ impl<'m> Verifier<'m> {
                     for ob in &o_axes {
                         cand.push(a.cross(*ob));
                     }
+                }
+                if exact_axes {
+                    cand.extend(point_axes(&mid_axes, &o_cols).iter().map(|l| IVec3::from_f64(*l)));
                 }
                 let best = cand
                     .iter()
@@ -1143,6 +1162,19 @@ impl<'m> Verifier<'m> {
     }
 }
 
+/// The 15 candidate separating axes of two boxes with axes `a` and `b`
+/// (columns), as float unit vectors: the six axes and their nine cross
+/// products, less those too short to normalise (parallel pairs). Any fixed
+/// vector is a valid candidate, so their rounding costs no soundness.
+fn point_axes(a: &[Vec3; 3], b: &[Vec3; 3]) -> Vec<Vec3> {
+    let unit = |l: Vec3| {
+        let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        (len > 1e-9).then(|| l.map(|x| x / len))
+    };
+    let crosses = a.iter().flat_map(|x| b.iter().map(move |y| cross(x, y)));
+    a.iter().chain(b).copied().chain(crosses).filter_map(unit).collect()
+}
+
 /// Interval poses `(p, R)` of the base, every body and the object, for every
 /// joint position in `q` (the same composition as `dynamics::frame_poses`).
 fn interval_frames(model: &Model, q: &[Interval]) -> Vec<(IVec3, IMat3)> {
@@ -1157,4 +1189,59 @@ fn interval_frames(model: &Model, q: &[Interval]) -> Vec<(IVec3, IMat3)> {
         out.push((p + r.mul_vec(IVec3::from_f64(o.translation)), r.mul_mat(IMat3::from_f64(o.rotation))));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uniform(next: &mut impl FnMut() -> u64) -> f64 {
+        (next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Over random joint boxes and obstacles placed near the arm: whenever
+    /// the interval bound says a box pair is apart (value `< 0`), no sampled
+    /// configuration of the box brings a collision box into an obstacle; and
+    /// the exact axes prove strictly more than the interval axes alone
+    /// (measured against a copy without them).
+    #[test]
+    fn collision_value_is_sound_and_point_axes_prove_more() {
+        let model = crate::model::builtin();
+        let v = Verifier::new(&model, 0.1, 10.0, VerifyOptions::default());
+        let mut next = crate::test_rng::xorshift64(29);
+        let (mut proved, mut proved_interval_axes_only, mut samples) = (0, 0, 0);
+        for case in 0..600 {
+            let q0: Vec<f64> = (0..7).map(|_| 4.0 * uniform(&mut next) - 2.0).collect();
+            let width = [1e-3, 5e-3, 2e-2][case % 3];
+            let q: Vec<Interval> = q0.iter().map(|&x| Interval::new(x - width, x + width).unwrap()).collect();
+            // An obstacle near a random collision box.
+            let frames = frame_poses(&model, &q0);
+            let bi = (next() % model.collision_boxes.len() as u64) as usize;
+            let b = &model.collision_boxes[bi];
+            let Some(fi) = v.box_frames[bi] else { continue };
+            let c = crate::spatial::mat_vec(&frames[fi].r, &b.center);
+            let dir: Vec3 = std::array::from_fn(|_| uniform(&mut next) - 0.5);
+            let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+            // Between half and twice the distance at which the two could touch.
+            let reach = (b.half_extents.iter().map(|h| h * h).sum::<f64>()).sqrt() + 0.035;
+            let distance = reach * (0.5 + 1.5 * uniform(&mut next));
+            let centre: Vec3 = std::array::from_fn(|k| frames[fi].p[k] + c[k] + dir[k] / len * distance);
+            let obstacle = BoxObstacle::axis_aligned(centre, [0.02, 0.02, 0.02]);
+            let value = v.collision_value(&q, std::slice::from_ref(&obstacle));
+            if value < 0.0 {
+                proved += 1;
+                for _ in 0..40 {
+                    let qs: Vec<f64> = q.iter().map(|x| x.lo() + (x.hi() - x.lo()) * uniform(&mut next)).collect();
+                    assert!(v.sampled_penetration(&qs, std::slice::from_ref(&obstacle)) < 0.0, "case {case}: bound {value} but a sample collides");
+                    samples += 1;
+                }
+            }
+            if v.collision_value_interval_axes(&q, std::slice::from_ref(&obstacle)) < 0.0 {
+                proved_interval_axes_only += 1;
+                assert!(value < 0.0, "case {case}: the exact axes lost a proof");
+            }
+        }
+        assert!(samples >= 2000, "only {samples} samples checked");
+        assert!(proved > proved_interval_axes_only, "point axes proved {proved}, interval axes alone {proved_interval_axes_only}");
+    }
 }

@@ -8,7 +8,7 @@ mod interval_algebra;
 pub mod interval_dual;
 mod pz_algebra;
 
-pub use float::{mat_mul, mat_t, mat_vec, mat_t_vec, rot_axis_angle, rpy_to_matrix, skew, Float, Mat3, Vec3, IDENTITY};
+pub use float::{cross, mat_mul, mat_t, mat_vec, mat_t_vec, rot_axis_angle, rpy_to_matrix, skew, Float, Mat3, Vec3, IDENTITY};
 pub use interval_algebra::Intervals;
 pub use interval_dual::{IDual, IntervalDuals};
 pub use pz_algebra::Pzs;
