@@ -516,7 +516,7 @@ fn verify_layering() {
     let bad = layering_violations(&src);
     assert!(bad.is_empty(), "verify.rs imports set code: {bad:?}");
     // Its only `use`s are the allowed modules (and, in its unit tests, its own items).
-    let allowed = ["super::*;", "super::format", "crate::interval", "crate::model", "crate::dynamics", "crate::trajectory", "crate::control", "crate::spatial", "crate::error", "std::"];
+    let allowed = ["super::*;", "super::format", "rayon::", "crate::interval", "crate::model", "crate::dynamics", "crate::trajectory", "crate::control", "crate::spatial", "crate::error", "std::"];
     for l in src.lines().filter(|l| l.trim_start().starts_with("use ")) {
         let path = l.trim_start().trim_start_matches("use ");
         assert!(allowed.iter().any(|a| path.starts_with(a)), "verify.rs: {l}");
@@ -638,10 +638,71 @@ fn verify_planner_certificates() {
     eprintln!("verify planner certificates: {} certificates, {:.3} s each", reports.len(), mean);
     assert!(!reports.is_empty());
     assert!(reports.iter().all(|r| r.verdict == Verdict::Proved), "{:?}", reports.iter().map(|r| r.failure()).collect::<Vec<_>>());
+    // The plans were bounded in parallel: each report is what verifying its
+    // certificate alone gives (verdict, every family's bounds and reasons).
+    let mut plans = 0;
+    for (c, r) in rec.certificates.iter().zip(&reports) {
+        if c.decision == "plan" {
+            let alone = v.verify_plan(c);
+            assert_eq!(alone.verdict, r.verdict);
+            assert_eq!(serde_json::to_value(&alone.families).unwrap(), serde_json::to_value(&r.families).unwrap(), "iteration {}", r.iteration);
+            plans += 1;
+        }
+    }
+    assert!(plans >= 2, "{plans} plans compared");
     let dir = tmp("planner");
     write_jsonl(&dir, &rec.certificates);
     let (code, out, err) = cli(&["verify", dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{out}{err}");
+}
+
+#[test]
+fn verify_directory_tree() {
+    // An experiment-like tree: every certificates.jsonl below the directory
+    // is verified, with a total; any bad file stops it before any result.
+    let model = builtin();
+    let v = verifier(&model);
+    let (_, c) = benign(&model, &v, Vec::new());
+    let root = tmp("tree");
+    let _ = std::fs::remove_dir_all(&root);
+    for sub in ["trials/waitr-gb/0000", "trials/waitr-sl/0001"] {
+        let d = root.join(sub);
+        std::fs::create_dir_all(&d).unwrap();
+        write_jsonl(&d, std::slice::from_ref(&c));
+    }
+    std::fs::write(root.join("results.json"), "{}").unwrap();
+    let path = root.to_str().unwrap();
+    let (code, out, err) = cli(&["verify", path]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("waitr-gb/0000/certificates.jsonl: 1 certificates: 1 proved") && out.contains("waitr-sl/0001/certificates.jsonl: 1 certificates: 1 proved"), "{out}");
+    assert!(out.trim_end().ends_with("2 files, 2 certificates: 2 proved, 0 refuted, 0 unknown"), "{out}");
+    let (code, out, _) = cli(&["verify", path, "--json"]);
+    assert_eq!(code, 0);
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((doc["files"].as_array().unwrap().len(), doc["certificates"].as_u64(), doc["proved"].as_u64()), (2, Some(2), Some(2)));
+    assert_eq!(doc["files"][0]["certificates"][0]["verdict"], "Proved");
+    // A tampered trial: the tree is not proved, and the file is named.
+    let mut t = c.clone();
+    t.k = Some(vec![1.0; 7]);
+    let bad = root.join("trials/armour-gb/0002");
+    std::fs::create_dir_all(&bad).unwrap();
+    write_jsonl(&bad, &[t.seal()]);
+    let (code, out, _) = cli(&["verify", path]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("armour-gb/0002/certificates.jsonl: 1 certificates: 0 proved, 1 refuted") && out.contains("3 files, 3 certificates: 2 proved, 1 refuted"), "{out}");
+    // A truncated file anywhere: exit 2, one error line naming it, no results.
+    let cut = root.join("trials/waitr-sl/0003");
+    std::fs::create_dir_all(&cut).unwrap();
+    let line = c.to_line();
+    std::fs::write(cut.join("certificates.jsonl"), &line[..line.len() / 2]).unwrap();
+    let (code, out, err) = cli(&["verify", path]);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.is_empty() && err.starts_with("error: ") && err.contains("0003/certificates.jsonl:1") && err.trim_end().lines().count() == 1, "{out}{err}");
+    // A directory with no certificates at all.
+    let empty = tmp("tree-empty");
+    let (code, _, err) = cli(&["verify", empty.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no certificates.jsonl") && err.trim_end().lines().count() == 1, "{err}");
 }
 
 /// A random state box of the size the verifier meets: centre `q` near a

@@ -365,17 +365,34 @@ impl<'m> Verifier<'m> {
         }
     }
 
-    /// Verify a file's certificates in order (brakes and the chain of starts
-    /// need the certificates before them).
+    /// Verify a file's certificates: the plans' own bounds in parallel (each
+    /// depends on its certificate alone), then in order the checks that need
+    /// the certificates before them (brakes and the chain of starts). The
+    /// reports are those of a sequential pass but for their timings.
     pub fn verify_all(&self, certs: &[Certificate]) -> Vec<CertificateReport> {
+        use rayon::prelude::*;
+        let mut plans: Vec<Option<CertificateReport>> = certs
+            .par_iter()
+            .map(|c| {
+                (c.decision == "plan").then(|| {
+                    let t0 = Instant::now();
+                    let mut r = self.verify_plan(c);
+                    r.seconds = t0.elapsed().as_secs_f64();
+                    r
+                })
+            })
+            .collect();
         // The plan in force: (iteration, plan, t_p, verdict, brakes since).
         let mut in_force: Option<(usize, Plan, f64, Verdict, usize)> = None;
         let mut out = Vec::with_capacity(certs.len());
-        for c in certs {
+        for (c, own) in certs.iter().zip(&mut plans) {
             let t0 = Instant::now();
+            // A plan's own bounds were timed above; the rest is timed here.
+            let mut earlier = 0.0;
             let mut report = match c.decision.as_str() {
                 "plan" => {
-                    let mut r = self.verify_plan(c);
+                    let mut r = own.take().expect("verified above");
+                    earlier = r.seconds;
                     if let Some((it, prev, tp, _, brakes)) = &in_force {
                         let at = (*brakes as f64 + 1.0) * tp;
                         let (q, qd, qdd) = prev.eval(at);
@@ -426,7 +443,7 @@ impl<'m> Verifier<'m> {
                 }
                 d => CertificateReport::refuted(c.iteration, &c.decision, vec![format!("decision {d:?} is neither \"plan\" nor \"brake\"")], t0),
             };
-            report.seconds = t0.elapsed().as_secs_f64();
+            report.seconds = earlier + t0.elapsed().as_secs_f64();
             out.push(report);
         }
         out
