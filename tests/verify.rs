@@ -671,6 +671,9 @@ fn verify_directory_tree() {
         write_jsonl(&d, std::slice::from_ref(&c));
     }
     std::fs::write(root.join("results.json"), "{}").unwrap();
+    // A link back to the root is not followed (the search would never end).
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&root, root.join("trials/loop")).unwrap();
     let path = root.to_str().unwrap();
     let (code, out, err) = cli(&["verify", path]);
     assert_eq!(code, 0, "{out}{err}");

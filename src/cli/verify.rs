@@ -49,7 +49,8 @@ fn certificate_files(path: &str) -> crate::Result<(Vec<PathBuf>, bool)> {
         for entry in entries {
             let entry = entry.map_err(|e| crate::Error::input(format!("{}: cannot read the directory: {e}", d.display())))?;
             let child = entry.path();
-            if child.is_dir() {
+            // Not followed through symbolic links, so a link loop cannot trap the search.
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
                 dirs.push(child);
             } else if child.file_name().is_some_and(|n| n == "certificates.jsonl") {
                 found.push(child);
