@@ -1154,22 +1154,12 @@ impl<'m> Verifier<'m> {
             for o in obstacles {
                 let oa: [[f64; 3]; 3] = std::array::from_fn(|k| [o.rotation[0][k], o.rotation[1][k], o.rotation[2][k]]);
                 let d = [o.center[0] - c[0], o.center[1] - c[1], o.center[2] - c[2]];
-                let mut cand: Vec<[f64; 3]> = axes.iter().chain(&oa).copied().collect();
-                for a in &axes {
-                    for x in &oa {
-                        cand.push([a[1] * x[2] - a[2] * x[1], a[2] * x[0] - a[0] * x[2], a[0] * x[1] - a[1] * x[0]]);
-                    }
-                }
-                let sep = cand
+                let sep = point_axes(&axes, &oa)
                     .iter()
-                    .filter_map(|l| {
-                        let len = dot(l, l).sqrt();
-                        (len > 1e-9).then(|| {
-                            let u = [l[0] / len, l[1] / len, l[2] / len];
-                            let ra: f64 = (0..3).map(|k| dot(&u, &axes[k]).abs() * b.half_extents[k]).sum();
-                            let rb: f64 = (0..3).map(|k| dot(&u, &oa[k]).abs() * o.half_extents[k]).sum();
-                            dot(&u, &d).abs() - ra - rb
-                        })
+                    .map(|u| {
+                        let ra: f64 = (0..3).map(|k| dot(u, &axes[k]).abs() * b.half_extents[k]).sum();
+                        let rb: f64 = (0..3).map(|k| dot(u, &oa[k]).abs() * o.half_extents[k]).sum();
+                        dot(u, &d).abs() - ra - rb
                     })
                     .fold(f64::NEG_INFINITY, f64::max);
                 worst = worst.max(-sep);
@@ -1182,7 +1172,8 @@ impl<'m> Verifier<'m> {
 /// The 15 candidate separating axes of two boxes with axes `a` and `b`
 /// (columns), as float unit vectors: the six axes and their nine cross
 /// products, less those too short to normalise (parallel pairs). Any fixed
-/// vector is a valid candidate, so their rounding costs no soundness.
+/// vector is a valid candidate, so their rounding costs no soundness. Also
+/// the axes of the float test at sampled configurations.
 fn point_axes(a: &[Vec3; 3], b: &[Vec3; 3]) -> Vec<Vec3> {
     let unit = |l: Vec3| {
         let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
