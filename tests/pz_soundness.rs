@@ -858,6 +858,31 @@ fn pz_product_with_cutoff_contains_exact_product() {
 }
 
 #[test]
+fn pz_product_matmat_with_cutoff_contains_exact_product() {
+    // The occupancy's pose chain: matrix PZs large enough (≥ 1024 pairs) for
+    // the cutoff path, at the planner's cutoff and at coarser ones.
+    let gen = GenOpts { max_monomials: 48, ..GenOpts::default() };
+    let tally = Tally::new("pz_product_matmat_cutoff");
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let a: Pz<9> = random_pz(r, gen);
+        let b: Pz<9> = random_pz(r, gen);
+        let rel = [1e-4, 1e-2, 0.3][rand::Rng::gen_range(r, 0..3)];
+        let out = product_with_cutoff::<9, 9, 9, MatMat>(&a, &b, rel);
+        out.check_invariants().map_err(|e| e.to_string())?;
+        for _ in 0..POINTS {
+            let x = random_point(r);
+            let va = eval_point(&a, &x, &random_rem(r, a.remainder()));
+            let vb = eval_point(&b, &x, &random_rem(r, b.remainder()));
+            if !tally.check(contains_at(&out, &x, &exact_matmat(&va, &vb))) {
+                return Err(format!("cutoff matrix product escape (rel {rel})"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}
+
+#[test]
 fn pz_product_mat_t_vec_contains_exact_product() {
     let gen = GenOpts { max_monomials: 6, ..GenOpts::default() };
     binary_suite::<9, 3, 3>("pz_product_mat_t_vec", gen, |m, v| product::<9, 3, 3, MatTVec>(m, v), |m, v| {

@@ -71,7 +71,10 @@ impl ReachSettings {
             plan: PlanSettings::for_joints(model.dof()),
             taylor_degree: 2,
             reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
-            cutoff: 1e-5,
+            // 1e-4 against 1e-5: 15 % fewer instructions for the wrench sets
+            // and 21 % for the occupancy, for force hulls 0.3 % wider at most
+            // (reports/bench/reach.md); cap 150 at 1e-5 costs more and is looser.
+            cutoff: 1e-4,
             tracking: true,
             wrench: true,
             input: true,

@@ -19,7 +19,7 @@
 use crate::constraints::{k_factors_into, KPoly, KPolys};
 use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
 use crate::model::Model;
-use crate::pz::Pz;
+use crate::pz::{product_with_cutoff, MatMat, Pz};
 use crate::spatial::{Mat3, Vec3, IDENTITY};
 
 /// The swept volume of one collision box over one interval.
@@ -155,7 +155,11 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
     for (j, joint) in model.joints.iter().enumerate().take(last.min(n)) {
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
-        r = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation))).mul_mat(&rotations[j]);
+        // The algebra's cutoff, as in the RNEA's products: pairs below it go
+        // to the remainder (about a fifth of the occupancy's work, for
+        // 0.1 mm more generators per box; reports/bench/reach.md).
+        let fixed = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation)));
+        r = product_with_cutoff::<9, 9, 9, MatMat>(&fixed, &rotations[j], alg.cutoff);
         if let Some(o) = &alg.reduce {
             p = p.reduce_into(o);
             r = r.reduce_into(o);
