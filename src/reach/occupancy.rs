@@ -157,7 +157,7 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
         // The algebra's cutoff, as in the RNEA's products: pairs below it go
         // to the remainder (about a fifth of the occupancy's work, for
-        // 0.1 mm more generators per box; reports/bench/reach.md).
+        // 0.07 mm more generators per box; reports/bench/reach.md).
         let fixed = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation)));
         r = product_with_cutoff::<9, 9, 9, MatMat>(&fixed, &rotations[j], alg.cutoff);
         if let Some(o) = &alg.reduce {
