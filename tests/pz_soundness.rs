@@ -833,23 +833,23 @@ fn pz_rotation_with_indeterminate_remainders_contains_true_rotation() {
     tally.finish(MIN);
 }
 
-#[test]
-fn pz_product_with_cutoff_contains_exact_product() {
-    // Large operands so that the cutoff path runs (≥ 1024 pairs).
+/// `product_with_cutoff` under `Op` on operands large enough (≥ 1024 pairs)
+/// for the cutoff path, at a cutoff drawn from `rels` per case.
+fn cutoff_suite<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, B, O>>(name: &'static str, rels: &[f64], exact: impl Fn(&[Dy; A], &[Dy; B]) -> [Dy; O]) {
     let gen = GenOpts { max_monomials: 48, ..GenOpts::default() };
-    let tally = Tally::new("pz_product_cutoff");
+    let tally = Tally::new(name);
     run_cases((MIN / POINTS) as u32 + 8, |r| {
-        let p: Pz<3> = random_pz(r, gen);
-        let q: Pz<3> = random_pz(r, gen);
-        let rel = [1e-6, 1e-3, 0.1, 0.5][rand::Rng::gen_range(r, 0..4)];
-        let out = product_with_cutoff::<3, 3, 3, Cross>(&p, &q, rel);
+        let p: Pz<A> = random_pz(r, gen);
+        let q: Pz<B> = random_pz(r, gen);
+        let rel = rels[rand::Rng::gen_range(r, 0..rels.len())];
+        let out = product_with_cutoff::<A, B, O, Op>(&p, &q, rel);
         out.check_invariants().map_err(|e| e.to_string())?;
         for _ in 0..POINTS {
             let x = random_point(r);
             let vp = eval_point(&p, &x, &random_rem(r, p.remainder()));
             let vq = eval_point(&q, &x, &random_rem(r, q.remainder()));
-            if !tally.check(contains_at(&out, &x, &exact_cross(&vp, &vq))) {
-                return Err(format!("cutoff product escape (rel {rel})"));
+            if !tally.check(contains_at(&out, &x, &exact(&vp, &vq))) {
+                return Err(format!("{name}: escape (rel {rel})"));
             }
         }
         Ok(())
@@ -858,28 +858,14 @@ fn pz_product_with_cutoff_contains_exact_product() {
 }
 
 #[test]
+fn pz_product_with_cutoff_contains_exact_product() {
+    cutoff_suite::<3, 3, 3, Cross>("pz_product_cutoff", &[1e-6, 1e-3, 0.1, 0.5], exact_cross);
+}
+
+#[test]
 fn pz_product_matmat_with_cutoff_contains_exact_product() {
-    // The occupancy's pose chain: matrix PZs large enough (≥ 1024 pairs) for
-    // the cutoff path, at the planner's cutoff and at coarser ones.
-    let gen = GenOpts { max_monomials: 48, ..GenOpts::default() };
-    let tally = Tally::new("pz_product_matmat_cutoff");
-    run_cases((MIN / POINTS) as u32 + 8, |r| {
-        let a: Pz<9> = random_pz(r, gen);
-        let b: Pz<9> = random_pz(r, gen);
-        let rel = [1e-4, 1e-2, 0.3][rand::Rng::gen_range(r, 0..3)];
-        let out = product_with_cutoff::<9, 9, 9, MatMat>(&a, &b, rel);
-        out.check_invariants().map_err(|e| e.to_string())?;
-        for _ in 0..POINTS {
-            let x = random_point(r);
-            let va = eval_point(&a, &x, &random_rem(r, a.remainder()));
-            let vb = eval_point(&b, &x, &random_rem(r, b.remainder()));
-            if !tally.check(contains_at(&out, &x, &exact_matmat(&va, &vb))) {
-                return Err(format!("cutoff matrix product escape (rel {rel})"));
-            }
-        }
-        Ok(())
-    });
-    tally.finish(MIN);
+    // The occupancy's pose chain, at the planner's cutoff and coarser ones.
+    cutoff_suite::<9, 9, 9, MatMat>("pz_product_matmat_cutoff", &[1e-4, 1e-2, 0.3], exact_matmat);
 }
 
 #[test]
