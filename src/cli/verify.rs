@@ -108,13 +108,11 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
         Err(e) => return bad_input(&e),
     };
     let verifier = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_depth: a.max_depth, state_depth: a.state_depth, max_cells: a.max_cells, ..VerifyOptions::default() });
-    let mut all_proved = true;
     let (mut total, mut sums) = (0usize, (0usize, 0usize, 0usize));
     let mut file_values = Vec::new();
     for (name, certs) in &parsed {
         let reports = verifier.verify_all(certs);
         let (proved, refuted, unknown) = counts(&reports);
-        all_proved &= proved == reports.len();
         total += reports.len();
         sums = (sums.0 + proved, sums.1 + refuted, sums.2 + unknown);
         if a.json {
@@ -142,7 +140,7 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
     } else if tree {
         println!("{}: {} files, {total} certificates: {proved} proved, {refuted} refuted, {unknown} unknown", a.path, parsed.len());
     }
-    if all_proved {
+    if proved == total {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
