@@ -277,6 +277,75 @@ fn pz_slice_contains_sliced_values() {
 }
 
 #[test]
+fn pz_restrict_contains_the_set_over_the_sub_range() {
+    // Restrict one indeterminate of the pool to [lo, hi] (halves, random
+    // sub-ranges, single points, the whole range); at a point x' of the new
+    // box, the true value is the original PZ at x with x_v = c + d x'_v,
+    // computed exactly, plus a point of the original remainder.
+    let tally = Tally::new("pz_restrict");
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let p: Pz<3> = random_pz(r, GenOpts::default());
+        let pool = pool();
+        let v = pool[rand::Rng::gen_range(r, 0..pool.len())];
+        let (lo, hi) = match rand::Rng::gen_range(r, 0..5) {
+            0 => (-1.0, 0.0),
+            1 => (0.0, 1.0),
+            2 => (-1.0, 1.0),
+            3 => {
+                let s = moderate(r, 1.0);
+                (s, s)
+            }
+            _ => {
+                let (a, b) = (moderate(r, 1.0), moderate(r, 1.0));
+                (a.min(b), a.max(b))
+            }
+        };
+        let out = p.restrict(v, lo, hi).map_err(|e| e.to_string())?;
+        out.check_invariants().map_err(|e| e.to_string())?;
+        let half = Dy::from_f64(0.5);
+        let c = Dy::from_f64(lo).add(&Dy::from_f64(hi)).mul(&half);
+        let d = Dy::from_f64(hi).sub(&Dy::from_f64(lo)).mul(&half);
+        for _ in 0..POINTS {
+            let xp = random_point(r);
+            let mut x: HashMap<IndetId, Dy> = xp.iter().map(|(u, s)| (*u, Dy::from_f64(*s))).collect();
+            x.insert(v, c.add(&d.mul(&Dy::from_f64(xp[&v]))));
+            let e = random_rem(r, p.remainder());
+            let poly = eval_poly_exact(&p, &x);
+            let value: [Dy; 3] = std::array::from_fn(|k| poly[k].add(&Dy::from_f64(e[k])));
+            if !tally.check(contains_at(&out, &xp, &value)) {
+                return Err(format!("restrict escape: v = {v:?}, [{lo}, {hi}], x' = {xp:?}\np = {p:?}\nout = {out:?}"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+}
+
+#[test]
+fn pz_restrict_to_a_half_rescales_exactly_and_rejects_bad_ranges() {
+    // 1 + 2t + 4t² over t ∈ [0, 1], with t = (1 + t')/2, is exactly
+    // 3 + 3t' + t'²: the restriction keeps these coefficients up to the
+    // outward rounding of its interval sums, which goes to the remainder.
+    let t = IndetId::time(0);
+    let p = Pz::from_terms([1.0], &[(vec![(t, 1)], [2.0]), (vec![(t, 2)], [4.0])], [0.0]).unwrap();
+    let out = p.restrict(t, 0.0, 1.0).unwrap();
+    let near = |x: f64, y: f64| (x - y).abs() <= 1e-14;
+    assert!(near(out.center()[0], 3.0), "{out:?}");
+    assert_eq!(out.len(), 2, "{out:?}");
+    assert!(out.monomial(0) == vec![(t, 1)] && near(out.coeff(0)[0], 3.0), "{out:?}");
+    assert!(out.monomial(1) == vec![(t, 2)] && near(out.coeff(1)[0], 1.0), "{out:?}");
+    assert!(out.remainder()[0] > 0.0 && out.remainder()[0] < 1e-13, "{:?}", out.remainder());
+    // A point range removes the indeterminate: 1 + 2(0.5) + 4(0.25) = 3.
+    let point = p.restrict(t, 0.5, 0.5).unwrap();
+    assert!(point.is_empty() && near(point.center()[0], 3.0) && point.remainder()[0] < 1e-13, "{point:?}");
+    for (lo, hi) in [(0.5, 0.25), (-1.5, 0.0), (0.0, 1.0000001), (f64::NAN, 0.0)] {
+        assert!(p.restrict(t, lo, hi).is_err(), "accepted [{lo}, {hi}]");
+    }
+    // An indeterminate that does not occur leaves the set as it is.
+    assert_eq!(p.restrict(IndetId::k(0), -1.0, 0.0).unwrap(), p);
+}
+
+#[test]
 fn pz_slice_rejects_values_outside_unit_box() {
     let p = Pz::scalar_linear(1.0, 2.0, IndetId::k(0));
     for bad in [1.0000001, -1.5, f64::NAN, f64::INFINITY] {

@@ -13,6 +13,7 @@ mod product;
 mod transpose;
 mod bounds;
 mod slice;
+mod restrict;
 mod reduce;
 mod taylor;
 mod rotation;

@@ -175,12 +175,14 @@ pub fn random_rem<const N: usize>(r: &mut impl Rng, rem: [f64; N]) -> [f64; N] {
 
 /// Exact value of the polynomial part (centre + monomials) at `x`.
 pub fn eval_poly<const N: usize>(p: &Pz<N>, x: &HashMap<IndetId, f64>) -> [Dy; N] {
+    eval_poly_exact(p, &x.iter().map(|(v, s)| (*v, Dy::from_f64(*s))).collect())
+}
+
+/// [`eval_poly`] at a point given exactly (e.g. an affine image of a float point).
+pub fn eval_poly_exact<const N: usize>(p: &Pz<N>, x: &HashMap<IndetId, Dy>) -> [Dy; N] {
     let mut out: [Dy; N] = std::array::from_fn(|k| Dy::from_f64(p.center()[k]));
     for i in 0..p.len() {
-        let mut m = Dy::from_int(1);
-        for (v, e) in p.monomial(i) {
-            m = m.mul(&Dy::from_f64(x[&v]).powi(e as u32));
-        }
+        let m = p.monomial(i).into_iter().fold(Dy::from_int(1), |m, (v, e)| m.mul(&x[&v].powi(e as u32)));
         let g = p.coeff(i);
         for k in 0..N {
             out[k] = out[k].add(&Dy::from_f64(g[k]).mul(&m));

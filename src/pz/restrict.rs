@@ -1,0 +1,96 @@
+//! Restriction to a sub-range of one indeterminate, re-parametrised over
+//! `[-1, 1]`: `x_v = c + d·x'_v` with `c = (lo + hi)/2`, `d = (hi − lo)/2`.
+//! A set computed over a long time interval, with the interval's time
+//! indeterminate kept, splits this way into the sets of its parts without a
+//! second computation. Not a formula of MATH.md; proof: `proofs/pz_restrict.md`.
+
+use super::exponent::{lane, set_lane};
+use super::{IndetId, Pz};
+use crate::error::{Error, Result};
+use crate::interval::round::add_up_nonneg;
+use crate::interval::Interval;
+
+impl<const N: usize> Pz<N> {
+    /// `{p(x) + e : x ∈ [-1, 1]^m, x_v ∈ [lo, hi], |e| ≤ r}`, written over a
+    /// new `x'_v ∈ [-1, 1]` (the same indeterminate id). Every other set that
+    /// shares `v` must be restricted to the same range to stay correlated
+    /// with this one. A `v` that does not occur leaves the set unchanged.
+    ///
+    /// Each monomial `g x_v^a y` expands binomially into
+    /// `Σ_b g C(a, b) c^(a−b) d^b x'_v^b y`; the coefficients of equal
+    /// exponents are summed in interval arithmetic, each kept at its
+    /// midpoint, and the radii go to the remainder (`|x'^β| ≤ 1`).
+    ///
+    /// # Errors
+    /// `Domain` unless `−1 ≤ lo ≤ hi ≤ 1` (NaN included).
+    pub fn restrict(&self, v: IndetId, lo: f64, hi: f64) -> Result<Pz<N>> {
+        if !(-1.0 <= lo && lo <= hi && hi <= 1.0) {
+            return Err(Error::domain(format!("restriction of {v:?} to [{lo}, {hi}]: need -1 <= lo <= hi <= 1")));
+        }
+        let Some(l) = self.vars.iter().position(|u| *u == v) else {
+            return Ok(self.clone());
+        };
+        // Enclosures of the exact c and d (a sum or difference of two floats
+        // may round; halving a float is exact unless it underflows).
+        let (plo, phi) = (Interval::point(lo), Interval::point(hi));
+        let c = (plo + phi) * Interval::point(0.5);
+        let d = (phi - plo) * Interval::point(0.5);
+        let max_a = (0..self.len()).map(|i| lane(self.row(i), l)).max().unwrap_or(0) as usize;
+        // factors[a][b] ∋ C(a, b) c^(a−b) d^b, by Pascal's rule on the
+        // polynomials (c + d y)^a: each row from the previous by one product.
+        let mut factors: Vec<Vec<Interval>> = vec![vec![Interval::ONE]];
+        for a in 1..=max_a {
+            let prev = &factors[a - 1];
+            let row: Vec<Interval> = (0..=a)
+                .map(|b| {
+                    let from_c = if b < a { prev[b] * c } else { Interval::ZERO };
+                    let from_d = if b > 0 { prev[b - 1] * d } else { Interval::ZERO };
+                    from_c + from_d
+                })
+                .collect();
+            factors.push(row);
+        }
+
+        // Accumulate per output row, in order of first arrival.
+        let w = self.words();
+        let mut index: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::with_capacity(2 * self.len());
+        let mut rows: Vec<u64> = Vec::with_capacity(self.rows.len());
+        let mut sums: Vec<[Interval; N]> = Vec::with_capacity(self.len());
+        let mut center: [Interval; N] = self.center.map(Interval::point);
+        let mut key = vec![0u64; w];
+        for i in 0..self.len() {
+            let row = self.row(i);
+            let a = lane(row, l) as usize;
+            let g = self.coeffs[i];
+            for (b, f) in factors[a].iter().enumerate() {
+                key.copy_from_slice(row);
+                set_lane(&mut key, l, b as u8);
+                let term: [Interval; N] = std::array::from_fn(|k| Interval::point(g[k]) * *f);
+                let slot = if key.iter().all(|&x| x == 0) {
+                    &mut center
+                } else {
+                    let next = sums.len();
+                    let at = *index.entry(key.clone()).or_insert(next);
+                    if at == next {
+                        rows.extend_from_slice(&key);
+                        sums.push([Interval::ZERO; N]);
+                    }
+                    &mut sums[at]
+                };
+                for k in 0..N {
+                    slot[k] = slot[k] + term[k];
+                }
+            }
+        }
+        let mut rem = self.rem;
+        let mut mid_of = |iv: &[Interval; N]| -> [f64; N] {
+            std::array::from_fn(|k| {
+                rem[k] = add_up_nonneg(rem[k], iv[k].rad());
+                iv[k].mid()
+            })
+        };
+        let center = mid_of(&center);
+        let coeffs: Vec<[f64; N]> = sums.iter().map(&mut mid_of).collect();
+        Ok(Pz::from_parts(self.vars.clone(), center, rows, coeffs, rem).prune())
+    }
+}
