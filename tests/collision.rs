@@ -440,7 +440,7 @@ fn reach_among_obstacles_keeps_the_full_sets_of_the_boxes_it_computes() {
 #[test]
 fn reach_without_the_wrench_keeps_every_other_set_float_for_float() {
     // The ARMOUR baseline skips the wrench; the rotations it forms on their
-    // own must give the occupancy the RNEA's forward pass gave, and the input
+    // own must give the occupancy the sets with the wrench have, and the input
     // and joint-state sets must not move either (a moving start, so that the
     // sets depend on k, the tracking errors and time).
     let model = builtin();
@@ -456,8 +456,11 @@ fn reach_without_the_wrench_keeps_every_other_set_float_for_float() {
         let without = reach_iteration(&model, &start, &s, &tb).unwrap();
         for (a, b) in without.intervals.iter().zip(&with.intervals) {
             assert!(a.wrench.is_none() && b.wrench.is_some(), "interval {}", b.index);
-            let rest = |x: &waitr::reach::IntervalReach| format!("{:?}", (&x.occupancy, &x.input, x.input_radius, x.rho_norm, x.c_norm, x.accel_dev, &x.q, &x.qd, x.t));
+            let rest = |x: &waitr::reach::IntervalReach| format!("{:?}", (&x.occupancy, &x.input, x.input_radius, x.rho_norm, x.c_norm, &x.q, &x.qd, x.t));
             assert_eq!(rest(a), rest(b), "interval {}", b.index);
+            // The acceleration bound is the wrench's: with the wrench computed
+            // per pair of intervals it is the pair's, at least the interval's own.
+            assert!(b.accel_dev >= a.accel_dev, "interval {}: {} < {}", b.index, b.accel_dev, a.accel_dev);
             assert!(!a.occupancy.is_empty() && a.input.is_some(), "interval {}: nothing to compare", b.index);
             compared += a.occupancy.len();
         }

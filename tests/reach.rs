@@ -95,16 +95,18 @@ fn check_wrench(reach: &ReachSet, cons: &[ContactConstraint], i: usize, k: &[f64
     Ok(())
 }
 
-#[test]
-fn reach_wrench_contains_sampled_wrenches() {
+/// Sampled executed wrenches against the sliced enclosures, for `starts`
+/// start states with the wrench computed per group of `split` intervals.
+/// A quarter of the times are interval ends, where the time restriction of
+/// a group's wrench to its members meets.
+fn wrench_suite(tally: &Tally, seed: u64, starts: usize, n_t: usize, split: usize) {
     let model = builtin();
     let tb = bounds(&model);
     let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
-    let tally = Tally::new("reach_wrench");
-    let mut r = rng(31);
-    for _ in 0..4 {
+    let mut r = rng(seed);
+    for _ in 0..starts {
         let start = start_state(&mut r);
-        let s = settings(&model, 32);
+        let s = ReachSettings { wrench_split: split, ..settings(&model, n_t) };
         let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
         let cons = contact_constraints(&model, &reach);
         for smp in 0..2600 {
@@ -113,7 +115,11 @@ fn reach_wrench_contains_sampled_wrenches() {
             let plan = Plan::new(start.clone(), k.clone(), &s.plan);
             let i = r.gen_range(0..s.plan.n_t);
             let ti = reach.intervals[i].t;
-            let t = (ti.lo() + r.gen_range(0.0..=1.0) * (ti.hi() - ti.lo())).clamp(ti.lo(), ti.hi());
+            let t = match smp % 8 {
+                1 => ti.lo(),
+                5 => ti.hi(),
+                _ => (ti.lo() + r.gen_range(0.0..=1.0) * (ti.hi() - ti.lo())).clamp(ti.lo(), ti.hi()),
+            };
             let (qd_, qdd_, qddd_) = plan.eval(t);
             // Tracking errors are bounded in the 2-norm (a ball per group).
             let e = ball(&mut r, 7, tb.eps_p, vertex);
@@ -125,12 +131,28 @@ fn reach_wrench_contains_sampled_wrenches() {
             let p = Model::params_from(&Float, &sample_true(&model, &mut r, vertex));
             let (f, n) = object_wrench(&Float, &model, &p, &RneaInput { q: &q, qd: &qv, qd_aux: None, qdd: &qa, gravity: true });
             let res = check_wrench(&reach, &cons, i, &k, &f, &n, mu, radius);
-            assert!(tally.check(res.is_ok()), "{}", res.unwrap_err());
+            assert!(tally.check(res.is_ok()), "split {split}, n_t {n_t}: {}", res.unwrap_err());
         }
     }
+}
+
+#[test]
+fn reach_wrench_contains_sampled_wrenches() {
+    // The default grouping (2 intervals per wrench computation).
+    let tally = Tally::new("reach_wrench");
+    wrench_suite(&tally, 31, 4, 32, ReachSettings::for_model(&builtin()).wrench_split);
     tally.finish(10_000);
 }
 
+#[test]
+fn reach_wrench_contains_sampled_wrenches_for_other_groupings() {
+    // One interval per computation, and groups of 3 over 31 intervals (the
+    // last group has one interval; members' time ranges are not dyadic).
+    let tally = Tally::new("reach_wrench_groupings");
+    wrench_suite(&tally, 32, 2, 31, 1);
+    wrench_suite(&tally, 33, 2, 31, 3);
+    tally.finish(10_000);
+}
 
 #[test]
 fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {

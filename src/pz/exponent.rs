@@ -221,6 +221,28 @@ impl<const N: usize> MonoAcc<N> {
         }
     }
 
+    /// The entry of `key` (a non-zero row of `w` words), appended with a
+    /// zero coefficient if new, for callers that keep their own sums.
+    pub(crate) fn entry_of(&mut self, key: &[u64]) -> usize {
+        let mask = self.mask;
+        let mut s = self.hash(key);
+        loop {
+            let tag = self.slots[s];
+            if (tag >> 32) as u32 != self.epoch {
+                let i = self.coeffs.len();
+                self.slots[s] = (u64::from(self.epoch) << 32) | i as u64;
+                self.rows.extend_from_slice(key);
+                self.coeffs.push([0.0; N]);
+                return i;
+            }
+            let i = (tag & 0xffff_ffff) as usize;
+            if self.rows[i * self.w..(i + 1) * self.w] == *key {
+                return i;
+            }
+            s = (s + 1) & mask;
+        }
+    }
+
     /// Add `c` to the coefficient of `key` (a non-zero row of `w` words).
     #[inline]
     pub(crate) fn add(&mut self, key: &[u64], c: [f64; N]) {

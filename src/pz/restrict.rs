@@ -4,7 +4,7 @@
 //! indeterminate kept, splits this way into the sets of its parts without a
 //! second computation. Not a formula of MATH.md; proof: `proofs/pz_restrict.md`.
 
-use super::exponent::{lane, set_lane};
+use super::exponent::{lane, set_lane, MonoAcc};
 use super::{IndetId, Pz};
 use crate::error::{Error, Result};
 use crate::interval::round::add_up_nonneg;
@@ -51,11 +51,12 @@ impl<const N: usize> Pz<N> {
             factors.push(row);
         }
 
-        // Accumulate per output row, in order of first arrival.
+        // Accumulate per output row, in order of first arrival (the table
+        // only finds rows; the sums are intervals kept here).
         let w = self.words();
-        let mut index: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::with_capacity(2 * self.len());
-        let mut rows: Vec<u64> = Vec::with_capacity(self.rows.len());
-        let mut sums: Vec<[Interval; N]> = Vec::with_capacity(self.len());
+        let max_rows: usize = (0..self.len()).map(|i| lane(self.row(i), l) as usize + 1).sum();
+        let mut table = MonoAcc::<0>::new(w, max_rows);
+        let mut sums: Vec<[Interval; N]> = Vec::with_capacity(max_rows);
         let mut center: [Interval; N] = self.center.map(Interval::point);
         let mut key = vec![0u64; w];
         for i in 0..self.len() {
@@ -65,23 +66,21 @@ impl<const N: usize> Pz<N> {
             for (b, f) in factors[a].iter().enumerate() {
                 key.copy_from_slice(row);
                 set_lane(&mut key, l, b as u8);
-                let term: [Interval; N] = std::array::from_fn(|k| Interval::point(g[k]) * *f);
                 let slot = if key.iter().all(|&x| x == 0) {
                     &mut center
                 } else {
-                    let next = sums.len();
-                    let at = *index.entry(key.clone()).or_insert(next);
-                    if at == next {
-                        rows.extend_from_slice(&key);
+                    let at = table.entry_of(&key);
+                    if at == sums.len() {
                         sums.push([Interval::ZERO; N]);
                     }
                     &mut sums[at]
                 };
                 for k in 0..N {
-                    slot[k] = slot[k] + term[k];
+                    slot[k] = slot[k] + Interval::point(g[k]) * *f;
                 }
             }
         }
+        let (rows, _, _) = table.into_parts();
         let mut rem = self.rem;
         let mut mid_of = |iv: &[Interval; N]| -> [f64; N] {
             std::array::from_fn(|k| {

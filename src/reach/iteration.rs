@@ -7,7 +7,9 @@
 //!   the interval (from `ρ̄_i`, the mismatch bound over the interval's state
 //!   box, and `c̄_i ≥ ‖C‖` there);
 //! - the contact wrench: the ordinary PZ-RNEA of those states with interval
-//!   inertial parameters (the object feels the executed motion); skipped
+//!   inertial parameters (the object feels the executed motion), computed
+//!   once per group of `wrench_split` intervals over their union and
+//!   restricted in time to each (`Pz::restrict`); skipped
 //!   when not asked for (the ARMOUR baseline), in which case the joint
 //!   rotations that the occupancy needs are formed on their own;
 //! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
@@ -29,7 +31,7 @@ use crate::interval::Interval;
 use crate::model::Model;
 use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
 use crate::spatial::{Algebra, Pzs};
-use crate::trajectory::{enclose_interval, DesiredState, PlanSettings};
+use crate::trajectory::{enclose_interval, enclose_span, span_times, DesiredState, PlanSettings, TrajectoryEnclosure};
 use rayon::prelude::*;
 
 /// Settings of the reachable-set computation.
@@ -44,6 +46,10 @@ pub struct ReachSettings {
     pub cutoff: f64,
     /// Include the tracking error (off: the desired motion only).
     pub tracking: bool,
+    /// The contact wrench is computed once per group of this many consecutive
+    /// intervals, over their union, and restricted in time to each of them
+    /// (`Pz::restrict`); 1 computes it per interval.
+    pub wrench_split: usize,
     /// Compute the contact-wrench sets (off for the ARMOUR baseline, which
     /// has no contact constraints: the joint rotations the occupancy needs
     /// are then formed on their own, with the same floats).
@@ -76,6 +82,9 @@ impl ReachSettings {
             // (reports/bench/reach.md); cap 150 at 1e-5 costs more and is looser.
             cutoff: 1e-4,
             tracking: true,
+            // Split 2 against 1 (examples/time_split.rs, reports/bench/reach.md):
+            // 0.55-0.7 of the time, force enclosures 0.7-1.4 % wider.
+            wrench_split: 2,
             wrench: true,
             input: true,
             input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
@@ -112,7 +121,8 @@ pub struct IntervalReach {
     /// `ρ̄ ≥ ‖ρ‖` and `c̄ ≥ ‖C‖_F ≥ ‖C‖₂` over the interval's states.
     pub rho_norm: f64,
     pub c_norm: f64,
-    /// Bound on `|q̈_j − q̈_d,j|` used.
+    /// Bound on `|q̈_j − q̈_d,j|` used for the wrench (its group's when
+    /// `wrench_split > 1`, which covers this interval's states too).
     pub accel_dev: f64,
     /// Swept volume of every collision box (empty if not requested).
     pub occupancy: Vec<super::Occupancy>,
@@ -157,14 +167,26 @@ fn norm_up(v: &[f64]) -> f64 {
     sqrt_up(v.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))))
 }
 
-/// Compute one interval's sets.
-fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize) -> IntervalReach {
+/// An enclosure's joint states with tracking error, their boxes, and the
+/// bounds over those boxes that the sets need.
+struct States {
+    q: Vec<Pz<1>>,
+    qd: Vec<Pz<1>>,
+    qb: Vec<Interval>,
+    qdb: Vec<Interval>,
+    qdab: Vec<Interval>,
+    qddab: Vec<Interval>,
+    rho_norm: f64,
+    c_norm: f64,
+    accel_dev: f64,
+}
+
+fn states(model: &Model, enc: &TrajectoryEnclosure, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound) -> States {
     let n = model.dof();
-    let enc = enclose_interval(start, &s.plan, i);
     let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
     let q: Vec<Pz<1>> = (0..n).map(|j| enc.q[j].add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect();
     let qd: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&Pz::scalar_linear(0.0, ev, IndetId::tracking_vel(j)))).collect();
-    // Boxes of the interval's states for the mismatch and Coriolis bounds.
+    // Boxes of the states for the mismatch and Coriolis bounds.
     let qb: Vec<Interval> = q.iter().map(hull).collect();
     let qdb: Vec<Interval> = qd.iter().map(hull).collect();
     let widen = |iv: Interval, r: f64| iv + Interval::new(-r, r).unwrap();
@@ -173,20 +195,73 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let rho_norm = norm_up(&mismatch.rho(&qb, &qdb, &qdab, &qddab));
     let c_norm = crate::control::coriolis_norm_bound(model, &qb, &qdb);
     let accel_dev = if s.tracking { b.acceleration_deviation(rho_norm, c_norm) } else { 0.0 };
+    States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, accel_dev }
+}
 
+/// The contact wrench over an enclosure (executed acceleration within
+/// `accel_dev` of the desired one) and the joint rotations formed on the way.
+fn wrench_and_rotations(model: &Model, alg: &Pzs, enc: &TrajectoryEnclosure, st: &States) -> (ContactWrench, Vec<Pz<9>>) {
+    let qdd: Vec<Pz<1>> = (0..model.dof()).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, st.accel_dev, IndetId::tracking_acc(j)))).collect();
+    let params = model.interval_params(alg);
+    let ((force, moment), rotations) = object_wrench_and_rotations(alg, model, &params, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &qdd, gravity: true });
+    (ContactWrench { force, moment }, rotations)
+}
+
+fn set_algebra(s: &ReachSettings) -> Pzs {
     let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
-    let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
-    let (wrench, rotations) = if s.wrench {
-        let qdd: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&Pz::scalar_linear(0.0, accel_dev, IndetId::tracking_acc(j)))).collect();
-        let params = model.interval_params(&alg);
-        let ((force, moment), rotations) = object_wrench_and_rotations(&alg, model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: None, qdd: &qdd, gravity: true });
-        (Some(ContactWrench { force, moment }), rotations)
-    } else if s.occupancy_generators > 0 {
+    Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff }
+}
+
+/// The range of the time indeterminate of intervals `first..end` (the
+/// enclosure's `s = s_mid + s_rad x_t`) that covers interval `j`'s times,
+/// rounded outward and clipped to `[-1, 1]`.
+fn member_range(plan: &crate::trajectory::PlanSettings, first: usize, end: usize, j: usize) -> (f64, f64) {
+    let span = span_times(plan, first, end);
+    let (m, r) = (Interval::point(span.mid()), Interval::point(span.rad()));
+    let x = |i: usize| (span_times(plan, i, i) - m) / r;
+    (x(j).lo().max(-1.0), x(j + 1).hi().min(1.0))
+}
+
+/// The contact wrench of intervals `first..end`, computed once over their
+/// union and restricted in time to each (with the acceleration bound used,
+/// which is the union's).
+fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, first: usize, end: usize) -> Vec<(ContactWrench, f64)> {
+    let enc = enclose_span(start, &s.plan, first, end);
+    let st = states(model, &enc, s, b, mismatch);
+    let (w, _) = wrench_and_rotations(model, &set_algebra(s), &enc, &st);
+    let t = IndetId::time(first);
+    (first..end)
+        .map(|j| {
+            let (lo, hi) = member_range(&s.plan, first, end, j);
+            let part = |p: &Pz<3>| p.restrict(t, lo, hi).expect("a sub-range of [-1, 1]");
+            (ContactWrench { force: part(&w.force), moment: part(&w.moment) }, st.accel_dev)
+        })
+        .collect()
+}
+
+/// Compute one interval's sets (`wrench`: its contact wrench and acceleration
+/// bound when computed for a group of intervals beforehand).
+#[allow(clippy::too_many_arguments)]
+fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> IntervalReach {
+    let n = model.dof();
+    let enc = enclose_interval(start, &s.plan, i);
+    let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
+    let st = states(model, &enc, s, b, mismatch);
+    let alg = set_algebra(s);
+    let rotations_alone = |q: &[Pz<1>]| -> Vec<Pz<9>> {
         // The RNEA's forward pass forms exactly these, joint by joint.
-        (None, model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect())
-    } else {
-        (None, Vec::new())
+        model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
     };
+    let (wrench, rotations, accel_dev) = match grouped {
+        Some((w, a)) => (Some(w), if s.occupancy_generators > 0 { rotations_alone(&st.q) } else { Vec::new() }, a),
+        None if s.wrench => {
+            let (w, r) = wrench_and_rotations(model, &alg, &enc, &st);
+            (Some(w), r, st.accel_dev)
+        }
+        None if s.occupancy_generators > 0 => (None, rotations_alone(&st.q), st.accel_dev),
+        None => (None, Vec::new(), st.accel_dev),
+    };
+    let States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, .. } = st;
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
     // float nominal torque's distance from the exact one the PZ encloses
     // (the controller checks it against the allowance), doubled to cover the
@@ -259,6 +334,15 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
         return Err(Error::input(format!("desired state must have {n} values per vector")));
     }
     let mismatch = MismatchBound::new(model);
-    let intervals: Vec<IntervalReach> = (0..settings.plan.n_t).into_par_iter().map(|i| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i)).collect();
+    let n_t = settings.plan.n_t;
+    let split = settings.wrench_split.max(1);
+    let grouped: Vec<Option<(ContactWrench, f64)>> = if settings.wrench && split > 1 {
+        // Each group of `split` intervals (the last may be shorter) at once.
+        let groups: Vec<Vec<(ContactWrench, f64)>> = (0..n_t.div_ceil(split)).into_par_iter().map(|g| group_wrench(model, start, settings, bounds, &mismatch, g * split, ((g + 1) * split).min(n_t))).collect();
+        groups.into_iter().flatten().map(Some).collect()
+    } else {
+        (0..n_t).map(|_| None).collect()
+    };
+    let intervals: Vec<IntervalReach> = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).collect();
     Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
 }

@@ -45,10 +45,28 @@ fn iv(x: f64) -> Interval {
 #[track_caller]
 pub fn enclose_interval(start: &DesiredState, settings: &PlanSettings, i: usize) -> TrajectoryEnclosure {
     assert!(i < settings.n_t, "enclose_interval: interval {i} of {}", settings.n_t);
+    enclose_span(start, settings, i, i + 1)
+}
+
+/// The normalised times `s = t/t_f` of intervals `first..end`: the union
+/// `[first, end]/n_t`, rounded outward. Its float midpoint and radius are the
+/// `s_mid`, `s_rad` of the enclosure's `s = s_mid + s_rad x_t`.
+pub fn span_times(settings: &PlanSettings, first: usize, end: usize) -> Interval {
+    Interval::new(first as f64, end as f64).expect("first <= end") / iv(settings.n_t as f64)
+}
+
+/// [`enclose_interval`] over the union of the intervals `first..end`, with the
+/// time indeterminate of interval `first` (so `enclose_span(i, i + 1)` is
+/// `enclose_interval(i)`, float for float).
+///
+/// # Panics
+/// If `first >= end`, `end > settings.n_t` or lengths disagree.
+#[track_caller]
+pub fn enclose_span(start: &DesiredState, settings: &PlanSettings, first: usize, end: usize) -> TrajectoryEnclosure {
+    assert!(first < end && end <= settings.n_t, "enclose_span: intervals {first}..{end} of {}", settings.n_t);
+    let s_iv = span_times(settings, first, end);
+    let s = Pz::scalar_linear(s_iv.mid(), s_iv.rad(), IndetId::time(first));
     let n = start.q.len();
-    let nt = iv(settings.n_t as f64);
-    let s_iv = Interval::new(i as f64, (i + 1) as f64).unwrap() / nt;
-    let s = Pz::scalar_linear(s_iv.mid(), s_iv.rad(), IndetId::time(i));
     let mut powers = vec![Pz::scalar(1.0)];
     for m in 1..6 {
         let next = powers[m - 1].mul(&s);
