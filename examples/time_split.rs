@@ -2,7 +2,9 @@
 //! contact-wrench sets over `128 / SPLIT` intervals, each split in time into
 //! `SPLIT` parts by `Pz::restrict`, against the direct 128-interval sets:
 //! wall-clock time, force radii at three `k`, and the contact-constraint
-//! bounds summed over the intervals. Not used by the planner (yet).
+//! bounds summed over the intervals. Both are computed with
+//! `wrench_split = 1`; the planner's default (2) does the same split inside
+//! `reach_iteration`.
 //!
 //! `RAYON_NUM_THREADS=1 SPLIT=2 cargo run --release --example time_split`
 //! (`START=b` for the second start state). The tracking bounds are fixed
@@ -24,6 +26,7 @@ fn main() {
     let mut s = ReachSettings::for_model(&model);
     s.input = false;
     s.occupancy_generators = 0;
+    s.wrench_split = 1;
     let (mu, rho) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
     let mut s64 = s.clone();
     let f: usize = std::env::var("SPLIT").ok().map_or(2, |x| x.parse().unwrap());
