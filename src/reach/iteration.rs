@@ -239,8 +239,9 @@ fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Trac
         .collect()
 }
 
-/// Compute one interval's sets (`wrench`: its contact wrench and acceleration
-/// bound when computed for a group of intervals beforehand).
+/// Compute one interval's sets (`grouped`: its contact wrench and the
+/// acceleration bound it was computed with, when computed for a group of
+/// intervals beforehand).
 #[allow(clippy::too_many_arguments)]
 fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> IntervalReach {
     let n = model.dof();
