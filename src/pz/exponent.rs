@@ -190,56 +190,61 @@ impl<const N: usize> MonoAcc<N> {
         (h >> self.shift) as usize
     }
 
-    /// Linear probing from the hash of `key` (rows of `w` words): add `c` to
-    /// the entry of `key`, or append a new entry. Inlined into each caller so
-    /// that a constant `w` unrolls the word loops.
+    /// Linear probing from the hash of `key` (rows of `w` words): the entry
+    /// holding `key`, or the free slot where it belongs. Inlined into each
+    /// caller so that a constant `w` unrolls the word loops.
     #[inline(always)]
-    fn insert(&mut self, w: usize, key: &[u64], c: [f64; N]) {
-        let mask = self.mask;
+    fn probe(&self, w: usize, key: &[u64]) -> Result<usize, usize> {
         let mut s = self.hash(key);
         loop {
             let tag = self.slots[s];
             if (tag >> 32) as u32 != self.epoch {
-                self.slots[s] = (u64::from(self.epoch) << 32) | self.coeffs.len() as u64;
-                self.rows.extend_from_slice(key);
-                self.coeffs.push(c);
-                return;
+                return Err(s);
             }
             let i = (tag & 0xffff_ffff) as usize;
             // Word by word: with `w` a constant of the caller this unrolls,
             // where a slice comparison would call `bcmp`.
             let row = &self.rows[i * w..(i + 1) * w];
             if (0..w).all(|t| row[t] == key[t]) {
+                return Ok(i);
+            }
+            s = (s + 1) & self.mask;
+        }
+    }
+
+    /// A new entry `(key, c)`, found by the table at the free slot `s`.
+    #[inline(always)]
+    fn append(&mut self, s: usize, key: &[u64], c: [f64; N]) -> usize {
+        let i = self.coeffs.len();
+        self.slots[s] = (u64::from(self.epoch) << 32) | i as u64;
+        self.rows.extend_from_slice(key);
+        self.coeffs.push(c);
+        i
+    }
+
+    /// Add `c` to the entry of `key`, or append a new entry.
+    #[inline(always)]
+    fn insert(&mut self, w: usize, key: &[u64], c: [f64; N]) {
+        match self.probe(w, key) {
+            Ok(i) => {
                 self.merged = true;
                 let acc = &mut self.coeffs[i];
                 for k in 0..N {
                     acc[k] += c[k];
                 }
-                return;
             }
-            s = (s + 1) & mask;
+            Err(s) => {
+                self.append(s, key, c);
+            }
         }
     }
 
     /// The entry of `key` (a non-zero row of `w` words), appended with a
     /// zero coefficient if new, for callers that keep their own sums.
     pub(crate) fn entry_of(&mut self, key: &[u64]) -> usize {
-        let mask = self.mask;
-        let mut s = self.hash(key);
-        loop {
-            let tag = self.slots[s];
-            if (tag >> 32) as u32 != self.epoch {
-                let i = self.coeffs.len();
-                self.slots[s] = (u64::from(self.epoch) << 32) | i as u64;
-                self.rows.extend_from_slice(key);
-                self.coeffs.push([0.0; N]);
-                return i;
-            }
-            let i = (tag & 0xffff_ffff) as usize;
-            if self.rows[i * self.w..(i + 1) * self.w] == *key {
-                return i;
-            }
-            s = (s + 1) & mask;
+        match self.probe(self.w, key) {
+            Ok(i) => i,
+            Err(s) => self.append(s, key, [0.0; N]),
         }
     }
 

@@ -253,14 +253,18 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         // The RNEA's forward pass forms exactly these, joint by joint.
         model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
     };
-    let (wrench, rotations, accel_dev) = match grouped {
-        Some((w, a)) => (Some(w), if s.occupancy_generators > 0 { rotations_alone(&st.q) } else { Vec::new() }, a),
+    let (wrench, rnea_rotations, accel_dev) = match grouped {
+        Some((w, a)) => (Some(w), None, a),
         None if s.wrench => {
             let (w, r) = wrench_and_rotations(model, &alg, &enc, &st);
-            (Some(w), r, st.accel_dev)
+            (Some(w), Some(r), st.accel_dev)
         }
-        None if s.occupancy_generators > 0 => (None, rotations_alone(&st.q), st.accel_dev),
-        None => (None, Vec::new(), st.accel_dev),
+        None => (None, None, st.accel_dev),
+    };
+    let rotations = match rnea_rotations {
+        Some(r) => r,
+        None if s.occupancy_generators > 0 => rotations_alone(&st.q),
+        None => Vec::new(),
     };
     let States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, .. } = st;
     // The applied input is fl(τ_nom) + v: the robust term's bound plus the
