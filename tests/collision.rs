@@ -228,8 +228,19 @@ fn collision_set_max_agrees_with_individual_constraints() {
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let mut g = vec![0.0; 7];
         let m = set.eval_max(&k, &mut g);
-        let individual = set.groups.iter().flat_map(|g| g.constraints.iter()).map(|c| c.eval(&k, &mut vec![0.0; 7])).fold(f64::NEG_INFINITY, f64::max);
-        assert!((m - individual).abs() < 1e-12, "{m} vs {individual}");
+        // The same float as the first largest constraint evaluated alone,
+        // and its subgradient, bit for bit (the basis and the early exits of
+        // the facet scan change no value).
+        let (mut best, mut best_grad) = (f64::NEG_INFINITY, vec![0.0; 7]);
+        for c in set.groups.iter().flat_map(|g| g.constraints.iter()) {
+            let mut cg = vec![0.0; 7];
+            let v = c.eval(&k, &mut cg);
+            if v > best {
+                (best, best_grad) = (v, cg);
+            }
+        }
+        assert_eq!(m.to_bits(), best.to_bits(), "{m} vs {best}");
+        assert_eq!(g.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), best_grad.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "subgradient at the maximum");
     }
 }
 
@@ -281,16 +292,26 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let reach = swept_sets(&model, &builtin_bounds(), &start, 16);
     let mut r = rng(12);
     let (mut values, mut shared_terms, mut padded, mut padded_contact) = (0usize, 0usize, 0usize, 0usize);
+    // Every swept box's centre over one monomial basis, as the collision set
+    // evaluates them.
+    let mut builder = waitr::constraints::BasisBuilder::new();
+    let in_basis: Vec<Vec<_>> = reach.intervals.iter().map(|iv| iv.occupancy.iter().map(|o| builder.rebase([&o.center[0], &o.center[1], &o.center[2]])).collect()).collect();
+    let basis = builder.finish();
+    let distinct: std::collections::HashSet<Vec<(u16, u8)>> = reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()).flat_map(|o| o.center.iter()).flat_map(|p| p.terms().map(|(m, _)| m.to_vec())).collect();
+    assert_eq!(basis.len(), distinct.len(), "one basis monomial per distinct monomial");
     for _ in 0..20 {
         let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.2) { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..1.0) }).collect();
         let pw = PowTable::new(&k);
-        for iv in &reach.intervals {
-            for o in &iv.occupancy {
+        let basis_values = basis.values(&pw);
+        for (iv, in_basis) in reach.intervals.iter().zip(&in_basis) {
+            for (o, b) in iv.occupancy.iter().zip(in_basis) {
                 let shared = o.center_terms.eval_pw(&pw);
                 let general = o.center_terms.unpadded().eval_pw(&pw);
+                let over_basis = b.eval(&basis_values);
                 for c in 0..3 {
                     assert_eq!(shared[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}", o.link, o.interval);
                     assert_eq!(general[c].to_bits(), shared[c].to_bits(), "{} interval {} coordinate {c}, term by term", o.link, o.interval);
+                    assert_eq!(over_basis[c].to_bits(), shared[c].to_bits(), "{} interval {} coordinate {c}, over the basis", o.link, o.interval);
                     values += 1;
                 }
                 shared_terms += o.center[0].len();

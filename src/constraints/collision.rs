@@ -7,6 +7,7 @@
 //! `h(k) = −max_n (|n·(P(k) − c_O)| − d_n) < 0`, with its subgradient.
 //! Proof: `proofs/collision_constraints.md`.
 
+use crate::constraints::{BasisBuilder, BasisPolys, MonomialBasis};
 use crate::interval::round::{add_up, add_up_nonneg};
 use crate::interval::Interval;
 use crate::reach::Occupancy;
@@ -201,48 +202,66 @@ impl CollisionConstraint {
     /// (the first that attains the maximum) normal signed toward `rel`
     /// (floating point, for the optimiser).
     ///
-    /// Two passes with the floats of one: the maximum first, in four
-    /// independent lanes (the maximum of non-NaN values does not depend on
-    /// the order they are visited in), then the first facet whose excess
-    /// equals it, which is the facet a single pass keeping the first strict
-    /// improvement selects (test `active_facet_equals_the_single_pass`).
+    /// One pass in four independent lanes, each keeping its first largest
+    /// excess and where it was; the first facet of the whole scan that
+    /// attains the maximum is then the earliest of the lanes' that attain
+    /// it (the maximum of non-NaN values does not depend on the order they
+    /// are visited in). That is the facet a single pass keeping the first
+    /// strict improvement selects (test `active_facet_equals_the_single_pass`).
     pub fn active_facet(&self, rel: &Vec3) -> (f64, Vec3) {
         let (x, y, z, d) = self.facets.columns();
-        let excess = |i: usize| self.facets.dot_and_excess(i, rel).1;
         let mut lanes = [f64::NEG_INFINITY; 4];
+        let mut at = [usize::MAX; 4];
         let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
-        for (((xs, ys), zs), ds) in xs.iter().zip(ys).zip(zs).zip(ds) {
+        for (chunk, (((xs, ys), zs), ds)) in xs.iter().zip(ys).zip(zs).zip(ds).enumerate() {
             for l in 0..4 {
                 let v = (xs[l] * rel[0] + ys[l] * rel[1] + zs[l] * rel[2]).abs() - ds[l];
-                lanes[l] = if v > lanes[l] { v } else { lanes[l] };
+                if v > lanes[l] {
+                    lanes[l] = v;
+                    at[l] = 4 * chunk + l;
+                }
             }
         }
         let mut best = lanes.into_iter().fold(f64::NEG_INFINITY, |m, v| if v > m { v } else { m });
+        let mut first = (0..4).filter(|&l| lanes[l] == best).map(|l| at[l]).min().unwrap_or(usize::MAX);
+        // The tail comes after every lane's facets: only a strict
+        // improvement moves the first maximum there.
         for i in xs.len() * 4..self.facets.len {
-            let v = excess(i);
-            best = if v > best { v } else { best };
+            let v = self.facets.dot_and_excess(i, rel).1;
+            if v > best {
+                best = v;
+                first = i;
+            }
         }
         if best == f64::NEG_INFINITY {
             // No facet improves on −∞ (NaN or an infinite `d_n`).
             return (best, [0.0; 3]);
         }
-        let i = (0..self.facets.len).find(|&i| excess(i) == best).expect("the maximum is attained");
-        let (dot, v) = self.facets.dot_and_excess(i, rel);
-        (v, [x[i], y[i], z[i]].map(|c| c * dot.signum()))
+        let (dot, v) = self.facets.dot_and_excess(first, rel);
+        (v, [x[first], y[first], z[first]].map(|c| c * dot.signum()))
     }
 
-    /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as one facet
-    /// reaches `stop` (then the constraint value `−max` is `≤ −stop`).
+    /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as the facets
+    /// seen reach `stop` (then the constraint value `−max` is `≤ −stop`).
+    /// Four facets at a time, in lanes, with the test after each four: the
+    /// maximum of non-NaN values does not depend on the order.
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
+        let (x, y, z, d) = self.facets.columns();
+        let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
         let mut best = f64::NEG_INFINITY;
-        for i in 0..self.facets.len {
-            let v = self.facets.dot_and_excess(i, rel).1;
-            if v > best {
-                best = v;
-                if best >= stop {
-                    break;
-                }
+        for (((xs, ys), zs), ds) in xs.iter().zip(ys).zip(zs).zip(ds) {
+            let v: [f64; 4] = std::array::from_fn(|l| (xs[l] * rel[0] + ys[l] * rel[1] + zs[l] * rel[2]).abs() - ds[l]);
+            let m01 = if v[1] > v[0] { v[1] } else { v[0] };
+            let m23 = if v[3] > v[2] { v[3] } else { v[2] };
+            let m = if m23 > m01 { m23 } else { m01 };
+            best = if m > best { m } else { best };
+            if best >= stop {
+                return best;
             }
+        }
+        for i in xs.len() * 4..self.facets.len {
+            let v = self.facets.dot_and_excess(i, rel).1;
+            best = if v > best { v } else { best };
         }
         best
     }
@@ -338,6 +357,8 @@ impl CollisionConstraint {
 #[derive(Clone, Debug, Default)]
 pub struct CollisionSet {
     pub groups: Vec<CollisionGroup>,
+    /// The monomials of every group's centre, each formed once per `k`.
+    pub basis: MonomialBasis,
 }
 
 /// One swept box: its centre polynomials and the constraints against it.
@@ -346,7 +367,18 @@ pub struct CollisionGroup {
     pub centre: [crate::constraints::KPoly; 3],
     /// `centre` over shared monomials, for values (the same floats).
     pub centre_terms: crate::constraints::KPolys<3>,
+    /// `centre` over the set's [`MonomialBasis`] (the same floats again).
+    pub centre_in_basis: BasisPolys<3>,
     pub constraints: Vec<CollisionConstraint>,
+}
+
+impl CollisionGroup {
+    /// The swept box's centre at `k`, from [`CollisionSet::basis_values`]
+    /// at `k`: the floats of `centre[c].eval_pw`.
+    #[inline]
+    pub fn centre_at(&self, basis_values: &[f64]) -> Vec3 {
+        self.centre_in_basis.eval(basis_values)
+    }
 }
 
 impl CollisionSet {
@@ -355,14 +387,25 @@ impl CollisionSet {
     pub fn new<'a>(occupancies: impl IntoIterator<Item = &'a Occupancy>, obstacles: &[BoxObstacle]) -> Self {
         use rayon::prelude::*;
         let occ: Vec<&Occupancy> = occupancies.into_iter().collect();
-        let groups = occ
+        let kept: Vec<(&Occupancy, Vec<CollisionConstraint>)> = occ
             .par_iter()
             .filter_map(|o| {
                 let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant(o, ob)).collect();
-                (!cs.is_empty()).then(|| CollisionGroup { centre: o.center.clone(), centre_terms: o.center_terms.clone(), constraints: cs })
+                (!cs.is_empty()).then_some((*o, cs))
             })
             .collect();
-        CollisionSet { groups }
+        let mut builder = BasisBuilder::new();
+        let groups = kept
+            .into_iter()
+            .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_terms: o.center_terms.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
+            .collect();
+        CollisionSet { groups, basis: builder.finish() }
+    }
+
+    /// The basis's monomials at the table's `k`, for
+    /// [`CollisionGroup::centre_at`].
+    pub fn basis_values(&self, pw: &crate::constraints::PowTable) -> Vec<f64> {
+        self.basis.values(pw)
     }
 
     pub fn len(&self) -> usize {
@@ -375,12 +418,18 @@ impl CollisionSet {
 
     /// The largest `h(k)` over all constraints and its subgradient
     /// (floating point; `< 0` means every swept box misses every obstacle).
+    ///
+    /// The swept boxes are scanned in parallel. Each part keeps its first
+    /// largest value; two parts combine to the larger, the earlier on a tie.
+    /// So the value and the constraint chosen (the first largest in group
+    /// order) do not depend on how the work is split.
     pub fn eval_max(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        use rayon::prelude::*;
+        type Best = (f64, Option<(usize, usize, Vec3)>);
         let pw = crate::constraints::PowTable::new(k);
-        let mut best = f64::NEG_INFINITY;
-        let mut arg: Option<(usize, usize, Vec3)> = None;
-        for (gi, group) in self.groups.iter().enumerate() {
-            let p: Vec3 = group.centre_terms.eval_pw(&pw);
+        let values = self.basis_values(&pw);
+        let scan = |(mut best, mut arg): Best, (gi, group): (usize, &CollisionGroup)| -> Best {
+            let p: Vec3 = group.centre_at(&values);
             for (ci, con) in group.constraints.iter().enumerate() {
                 let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                 // h = −max_n (|n·rel| − d): the constraint value of this pair;
@@ -391,7 +440,10 @@ impl CollisionSet {
                     arg = Some((gi, ci, rel));
                 }
             }
-        }
+            (best, arg)
+        };
+        let earlier_on_ties = |a: Best, b: Best| if b.0 > a.0 { b } else { a };
+        let (best, arg) = self.groups.par_iter().enumerate().with_min_len(64).fold(|| (f64::NEG_INFINITY, None), scan).reduce(|| (f64::NEG_INFINITY, None), earlier_on_ties);
         grad.iter_mut().for_each(|g| *g = 0.0);
         if let Some((gi, ci, rel)) = arg {
             let group = &self.groups[gi];

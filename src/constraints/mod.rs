@@ -2,10 +2,12 @@
 //! reachable sets; each evaluates cheaply (value and gradient) for the
 //! optimiser and soundly (interval arithmetic) for the certificate.
 
+pub mod basis;
 pub mod collision;
 pub mod contact;
 pub mod limits;
 
+pub use basis::{BasisBuilder, BasisPolys, MonomialBasis};
 pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet};
 pub use contact::{k_factors, k_factors_into, Component, ContactConstraint, ContactKind, ContactValues, KPoly, KPolys, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

@@ -66,6 +66,13 @@ pub struct PlanningProblem {
 }
 
 /// A run of consecutive rows the optimiser sees, computed together.
+/// What every block evaluates at one `k`: the powers of `k` and the
+/// collision set's basis monomials (each formed once, for every swept box).
+struct AtK {
+    pw: crate::constraints::PowTable,
+    centres: Vec<f64>,
+}
+
 struct Block {
     kind: BlockKind,
     rows: std::ops::Range<usize>,
@@ -171,14 +178,15 @@ impl PlanningProblem {
     pub fn eval_constraints(&self, k: &[f64], values: &mut [f64], grads: Option<&mut [f64]>) {
         let n = k.len();
         let pw = crate::constraints::PowTable::new(k);
+        let at = AtK { centres: self.collision.basis_values(&pw), pw };
         let blocks = self.blocks();
         let (value_parts, grad_parts) = (split_rows(values, &blocks, 1), grads.map(|g| split_rows(g, &blocks, n)));
         // One scratch per parallel task, not per block.
         match grad_parts {
-            None => value_parts.into_par_iter().zip(blocks.par_iter()).for_each_init(|| Scratch::new(n), |scratch, (vals, block)| self.eval_block(block, &pw, scratch, Some(vals), |_| false, |_, _| {})),
+            None => value_parts.into_par_iter().zip(blocks.par_iter()).for_each_init(|| Scratch::new(n), |scratch, (vals, block)| self.eval_block(block, &at, scratch, Some(vals), |_| false, |_, _| {})),
             Some(grad_parts) => value_parts.into_par_iter().zip(grad_parts).zip(blocks.par_iter()).for_each_init(
                 || Scratch::new(n),
-                |scratch, ((vals, gr), block)| self.eval_block(block, &pw, scratch, Some(vals), |_| true, |row, g| gr[row * n..(row + 1) * n].copy_from_slice(g)),
+                |scratch, ((vals, gr), block)| self.eval_block(block, &at, scratch, Some(vals), |_| true, |row, g| gr[row * n..(row + 1) * n].copy_from_slice(g)),
             ),
         }
     }
@@ -192,6 +200,7 @@ impl PlanningProblem {
     pub fn jacobian_t_product(&self, k: &[f64], d: &[f64], out: &mut [f64]) {
         let n = k.len();
         let pw = crate::constraints::PowTable::new(k);
+        let at = AtK { centres: self.collision.basis_values(&pw), pw };
         let blocks = self.blocks();
         // Each task appends its blocks' products to its own list; the lists
         // come back in block order.
@@ -202,7 +211,7 @@ impl PlanningProblem {
                 |(mut scratch, mut products), block| {
                     if d[block.rows.clone()].iter().any(|&x| x != 0.0) {
                         let first = block.rows.start;
-                        self.eval_block(block, &pw, &mut scratch, None, |row| d[first + row] != 0.0, |row, g| products.extend(g.iter().map(|&x| x * d[first + row])));
+                        self.eval_block(block, &at, &mut scratch, None, |row| d[first + row] != 0.0, |row, g| products.extend(g.iter().map(|&x| x * d[first + row])));
                     }
                     (scratch, products)
                 },
@@ -238,8 +247,8 @@ impl PlanningProblem {
     /// One block's rows (numbered from 0 within the block): values into
     /// `values` if given, and the gradient of every row that `wants`, in
     /// row order, to `on_grad`.
-    fn eval_block(&self, block: &Block, pw: &crate::constraints::PowTable, scratch: &mut Scratch, mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
-        let m = self.solver_margin;
+    fn eval_block(&self, block: &Block, at: &AtK, scratch: &mut Scratch, mut values: Option<&mut [f64]>, wants: impl Fn(usize) -> bool, mut on_grad: impl FnMut(usize, &[f64])) {
+        let (m, pw) = (self.solver_margin, &at.pw);
         match block.kind {
             BlockKind::Contact(i) => {
                 let want: [bool; 3] = std::array::from_fn(&wants);
@@ -276,7 +285,7 @@ impl PlanningProblem {
                 let group = &self.collision.groups[g];
                 let any = (0..group.constraints.len()).any(&wants);
                 // The swept box's centre and its Jacobian, once per box.
-                let p: [f64; 3] = group.centre_terms.eval_pw(pw);
+                let p: [f64; 3] = group.centre_at(&at.centres);
                 let (jc, gr) = if any {
                     let (jc, gr) = scratch.jacobian_and_row();
                     for (c, row) in jc.iter_mut().enumerate() {

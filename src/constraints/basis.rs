@@ -1,0 +1,190 @@
+//! One monomial basis for many polynomials in `k`.
+//!
+//! The swept boxes of one planning iteration have about a thousand centre
+//! polynomials, but together they use only a few dozen distinct monomials
+//! (62 on the benchmark's start with 10 obstacles near the arm). Forming
+//! each power product once per `k`, in a table shared by every polynomial,
+//! leaves one multiply-add per term.
+//!
+//! Floating point, for the optimiser only. Each value is the float of
+//! [`KPoly::eval_pw`](crate::constraints::KPoly::eval_pw): a monomial's
+//! value is formed as there (`1.0`, then times each power in the
+//! monomial's factor order), and the terms are added in the polynomial's
+//! own order. The sound bounds never use this.
+
+use std::collections::HashMap;
+
+use crate::constraints::{KPoly, PowTable};
+
+/// The distinct monomials `Π k_j^e` of a family of polynomials.
+#[derive(Clone, Debug, Default)]
+pub struct MonomialBasis {
+    /// Factors of monomial `i` at `factors[starts[i]..starts[i + 1]]`.
+    starts: Vec<u32>,
+    factors: Vec<(u16, u8)>,
+}
+
+/// `C` polynomials over the monomials of a [`MonomialBasis`], stored one
+/// after the other: polynomial `c`'s terms are `ends[c − 1]..ends[c]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BasisPolys<const C: usize> {
+    constant: [f64; C],
+    ends: [u32; C],
+    /// Per term: the basis index of its monomial.
+    monomial: Vec<u32>,
+    coeffs: Vec<f64>,
+}
+
+/// Builds a [`MonomialBasis`], giving each distinct monomial one index.
+#[derive(Debug, Default)]
+pub struct BasisBuilder {
+    basis: MonomialBasis,
+    /// Monomials of at most four factors with `j < 255`, packed into one
+    /// word (each factor `(j + 1, e)` in 16 bits, so no two differ only in
+    /// their length); the others by their factors.
+    short: HashMap<u64, u32>,
+    long: HashMap<Vec<(u16, u8)>, u32>,
+}
+
+fn packed(factors: &[(u16, u8)]) -> Option<u64> {
+    if factors.len() > 4 {
+        return None;
+    }
+    factors.iter().enumerate().try_fold(0u64, |key, (i, &(j, e))| (j < 255).then(|| key | ((((j as u64 + 1) << 8) | e as u64) << (16 * i))))
+}
+
+impl BasisBuilder {
+    pub fn new() -> Self {
+        BasisBuilder { basis: MonomialBasis { starts: vec![0], factors: Vec::new() }, short: HashMap::new(), long: HashMap::new() }
+    }
+
+    /// The index of the monomial with these factors (in this order), added
+    /// if it is new. The same factors in another order are another monomial
+    /// here, since their product may round differently.
+    pub fn intern(&mut self, factors: &[(u16, u8)]) -> u32 {
+        let next = u32::try_from(self.basis.len()).expect("MonomialBasis: more than 2^32 monomials");
+        let i = match packed(factors) {
+            Some(key) => *self.short.entry(key).or_insert(next),
+            None => *self.long.entry(factors.to_vec()).or_insert(next),
+        };
+        if i == next {
+            self.basis.factors.extend_from_slice(factors);
+            self.basis.starts.push(self.basis.factors.len() as u32);
+        }
+        i
+    }
+
+    /// The polynomials `polys` over this basis (their monomials interned).
+    pub fn rebase<const C: usize>(&mut self, polys: [&KPoly; C]) -> BasisPolys<C> {
+        let mut out = BasisPolys { constant: polys.map(|p| p.constant), ends: [0; C], monomial: Vec::new(), coeffs: Vec::new() };
+        for (c, p) in polys.into_iter().enumerate() {
+            for (factors, g) in p.terms() {
+                out.monomial.push(self.intern(factors));
+                out.coeffs.push(g);
+            }
+            out.ends[c] = u32::try_from(out.coeffs.len()).expect("BasisPolys: more than 2^32 terms");
+        }
+        out
+    }
+
+    pub fn finish(self) -> MonomialBasis {
+        self.basis
+    }
+}
+
+impl MonomialBasis {
+    pub fn len(&self) -> usize {
+        self.starts.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every monomial's value at the table's `k`, into `out` (resized).
+    pub fn values_into(&self, pw: &PowTable, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.starts.windows(2).map(|w| {
+            let mut prod = 1.0;
+            for &(j, e) in &self.factors[w[0] as usize..w[1] as usize] {
+                prod *= pw.pow(j as usize, e);
+            }
+            prod
+        }));
+    }
+
+    /// Every monomial's value at the table's `k`.
+    pub fn values(&self, pw: &PowTable) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.len());
+        self.values_into(pw, &mut out);
+        out
+    }
+}
+
+impl<const C: usize> BasisPolys<C> {
+    /// Number of terms, over all `C` polynomials.
+    pub fn len(&self) -> usize {
+        self.monomial.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.monomial.is_empty()
+    }
+
+    /// The `C` values, from the basis's values at `k`: each polynomial's
+    /// terms added in its own order, the float of its `eval_pw`.
+    ///
+    /// # Panics
+    /// If `values` is shorter than the basis these polynomials were
+    /// rebased on.
+    pub fn eval(&self, values: &[f64]) -> [f64; C] {
+        let mut acc = self.constant;
+        let mut start = 0usize;
+        for c in 0..C {
+            let end = self.ends[c] as usize;
+            for (&m, &g) in self.monomial[start..end].iter().zip(&self.coeffs[start..end]) {
+                acc[c] += g * values[m as usize];
+            }
+            start = end;
+        }
+        acc
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn packed_keys_are_distinct_and_long_monomials_are_interned_too() {
+        let monomials: Vec<Vec<(u16, u8)>> = vec![
+            vec![],
+            vec![(0, 1)],
+            vec![(0, 1), (1, 1)],
+            vec![(1, 1), (0, 1)],
+            vec![(0, 2)],
+            vec![(0, 1), (0, 1)],
+            vec![(254, 255)],
+            vec![(255, 1)],
+            vec![(0, 1), (1, 1), (2, 1), (3, 1)],
+            vec![(0, 1), (1, 1), (2, 1), (3, 1), (4, 1)],
+            vec![(0, 0)],
+        ];
+        let mut b = BasisBuilder::new();
+        let first: Vec<u32> = monomials.iter().map(|m| b.intern(m)).collect();
+        let again: Vec<u32> = monomials.iter().map(|m| b.intern(m)).collect();
+        assert_eq!(first, (0..monomials.len() as u32).collect::<Vec<_>>(), "every monomial is new the first time");
+        assert_eq!(again, first, "and found the second time");
+        assert!(packed(&monomials[7]).is_none() && packed(&monomials[9]).is_none() && packed(&monomials[8]).is_some());
+        assert_eq!(b.finish().len(), monomials.len());
+        // Values: 1.0 times each power in factor order.
+        let mut b = BasisBuilder::new();
+        for i in [0, 2, 4, 5, 9] {
+            b.intern(&monomials[i]);
+        }
+        let pw = PowTable::new(&[0.5, -2.0, 3.0, 0.25, 1.5]);
+        let v = b.finish().values(&pw);
+        assert_eq!(v[..4], [1.0, 0.5 * -2.0, 0.25, 0.25]);
+        assert_eq!(v[4], 0.5 * -2.0 * 3.0 * 0.25 * 1.5);
+    }
+}
