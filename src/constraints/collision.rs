@@ -183,6 +183,77 @@ impl Facets {
     }
 }
 
+/// The axis-aligned hull of a swept box over every `k`: per axis, the
+/// range of the centre polynomial plus the generators' absolute sum
+/// (rounded up).
+fn occupancy_hull(occ: &Occupancy) -> [Interval; 3] {
+    std::array::from_fn(|c| {
+        let occ_r = occ.generators.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
+        occ.center[c].range() + Interval::centered(0.0, occ_r)
+    })
+}
+
+/// `d_n ≥ Σ_g |n·g|` for every normal: per normal, the upper end of the
+/// magnitude of `n·g` in interval arithmetic (each product rounded outward,
+/// summed left to right), summed over the generators in order and rounded
+/// up. The floats of `Σ_g add_up(·, (Π(n₀, g₀) + Π(n₁, g₁) + Π(n₂, g₂)).mag())`
+/// with `Π = Interval::product_of_points` (test
+/// `facet_offsets_equal_the_interval_sums`), computed generator by
+/// generator over all normals at once, without interval values.
+///
+/// # Panics
+/// If a normal or a generator is not finite (as `product_of_points`).
+#[track_caller]
+fn facet_offsets(normals: &[Vec3], gens: &[Vec3]) -> Vec<f64> {
+    use crate::interval::round::{add_down, mul_down, mul_up};
+    assert!(normals.iter().chain(gens).flatten().all(|x| x.is_finite()), "collision facets: a non-finite normal or generator");
+    let mut d = vec![0.0; normals.len()];
+    for g in gens {
+        for (dn, n) in d.iter_mut().zip(normals) {
+            let lo = add_down(add_down(mul_down(n[0], g[0]), mul_down(n[1], g[1])), mul_down(n[2], g[2]));
+            let hi = add_up(add_up(mul_up(n[0], g[0]), mul_up(n[1], g[1])), mul_up(n[2], g[2]));
+            *dn = add_up_nonneg(*dn, lo.abs().max(hi.abs()));
+        }
+    }
+    d
+}
+
+/// A hasher for normals' bit patterns (three words): the facets of every
+/// constraint are deduplicated, and SipHash cost more than the rest of it.
+#[derive(Clone, Copy, Default)]
+struct BuildNormalHasher;
+
+#[derive(Default)]
+struct NormalHasher(u64);
+
+impl std::hash::BuildHasher for BuildNormalHasher {
+    type Hasher = NormalHasher;
+    fn build_hasher(&self) -> NormalHasher {
+        NormalHasher(0)
+    }
+}
+
+impl std::hash::Hasher for NormalHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        // A `[u64; 3]` arrives as one write of its 24 bytes.
+        let chunks = bytes.chunks_exact(8);
+        let rest = chunks.remainder();
+        for c in chunks {
+            self.write_u64(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+        }
+        for &b in rest {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        // Multiply-rotate mixing (as in FxHash): enough for a table of ~100 keys.
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
@@ -269,22 +340,20 @@ impl CollisionConstraint {
     /// The constraint, or `None` when the occupancy's bounding box over all
     /// `k` already misses the obstacle's (then every plan is free of it).
     pub fn relevant(occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
+        Self::relevant_within(&occupancy_hull(occ), occ, obstacle)
+    }
+
+    /// [`CollisionConstraint::relevant`] with the occupancy's
+    /// [`occupancy_hull`] computed once for all obstacles.
+    fn relevant_within(hull: &[Interval; 3], occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
         let ob = obstacle.bounding_box();
-        for c in 0..3 {
-            let occ_r = occ.generators.iter().fold(0.0, |acc, g| add_up(acc, g[c].abs()));
-            let occ_iv = occ.center[c].range() + Interval::centered(0.0, occ_r);
-            if occ_iv.intersection(ob[c]).is_none() {
-                return None;
-            }
-        }
-        Some(Self::new(occ, obstacle))
+        (0..3).all(|c| hull[c].intersection(ob[c]).is_some()).then(|| Self::new(occ, obstacle))
     }
 
     pub fn new(occ: &Occupancy, obstacle: &BoxObstacle) -> Self {
         let mut gens = obstacle.generators();
         gens.extend(occ.generators.iter().copied());
         gens.retain(|g| g.iter().any(|&x| x != 0.0));
-        let mut facets = Vec::new();
         let mut normals: Vec<Vec3> = Vec::new();
         for i in 0..gens.len() {
             for j in i + 1..gens.len() {
@@ -297,20 +366,14 @@ impl CollisionConstraint {
         }
         // Axis directions too (exact for degenerate generator sets).
         normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        let mut seen: std::collections::HashSet<[u64; 3]> = std::collections::HashSet::with_capacity(normals.len());
-        for n in normals {
+        let mut seen: std::collections::HashSet<[u64; 3], BuildNormalHasher> = std::collections::HashSet::with_capacity_and_hasher(normals.len(), BuildNormalHasher);
+        normals.retain(|n| {
             // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
             let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
-            if !seen.insert(n.map(|x| (sign * x + 0.0).to_bits())) {
-                continue;
-            }
-            // d_n = Σ |n·g| in interval arithmetic, upper end.
-            let d = gens.iter().fold(0.0, |acc, g| {
-                let dot = Interval::product_of_points(n[0], g[0]) + Interval::product_of_points(n[1], g[1]) + Interval::product_of_points(n[2], g[2]);
-                add_up(acc, dot.mag())
-            });
-            facets.push((n, d));
-        }
+            seen.insert(n.map(|x| (sign * x + 0.0).to_bits()))
+        });
+        let d = facet_offsets(&normals, &gens);
+        let facets: Vec<(Vec3, f64)> = normals.into_iter().zip(d).collect();
         CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets: Facets::from_rows(&facets) }
     }
 
@@ -390,7 +453,8 @@ impl CollisionSet {
         let kept: Vec<(&Occupancy, Vec<CollisionConstraint>)> = occ
             .par_iter()
             .filter_map(|o| {
-                let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant(o, ob)).collect();
+                let hull = occupancy_hull(o);
+                let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant_within(&hull, o, ob)).collect();
                 (!cs.is_empty()).then_some((*o, cs))
             })
             .collect();
@@ -522,6 +586,33 @@ mod tests {
             checked += 1;
         }
         assert!(checked == 20_000 && ties > 1_000, "{ties} of {checked} facet sets had tied maxima");
+    }
+
+    #[test]
+    fn facet_offsets_equal_the_interval_sums() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut compared = 0usize;
+        for _ in 0..2_000 {
+            let pick = |r: &mut rand_chacha::ChaCha8Rng| match r.gen_range(0..10) {
+                0 => 0.0,
+                1 => -0.0,
+                2 => 5e-324,
+                3 => r.gen_range(-1e-300..1e-300),
+                _ => r.gen_range(-1.0..1.0),
+            };
+            let normals: Vec<Vec3> = (0..r.gen_range(0..30)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
+            let gens: Vec<Vec3> = (0..r.gen_range(0..20)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
+            let d = facet_offsets(&normals, &gens);
+            for (n, got) in normals.iter().zip(&d) {
+                let want = gens.iter().fold(0.0, |acc, g| {
+                    let dot = Interval::product_of_points(n[0], g[0]) + Interval::product_of_points(n[1], g[1]) + Interval::product_of_points(n[2], g[2]);
+                    add_up(acc, dot.mag())
+                });
+                assert_eq!(got.to_bits(), want.to_bits(), "normal {n:?}, generators {gens:?}");
+                compared += 1;
+            }
+        }
+        assert!(compared > 20_000, "{compared}");
     }
 
     /// The far-pair shortcut never changes the answer of the 15-axis test:
