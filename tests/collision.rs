@@ -305,23 +305,28 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
         let basis_values = basis.values(&pw);
         for (iv, in_basis) in reach.intervals.iter().zip(&in_basis) {
             for (o, b) in iv.occupancy.iter().zip(in_basis) {
-                let shared = o.center_terms.eval_pw(&pw);
-                let general = o.center_terms.unpadded().eval_pw(&pw);
                 let over_basis = b.eval(&basis_values);
                 for c in 0..3 {
-                    assert_eq!(shared[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}", o.link, o.interval);
-                    assert_eq!(general[c].to_bits(), shared[c].to_bits(), "{} interval {} coordinate {c}, term by term", o.link, o.interval);
-                    assert_eq!(over_basis[c].to_bits(), shared[c].to_bits(), "{} interval {} coordinate {c}, over the basis", o.link, o.interval);
+                    assert_eq!(over_basis[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}, over the basis", o.link, o.interval);
                     values += 1;
                 }
-                shared_terms += o.center[0].len();
-                padded += o.center_terms.is_padded(7) as usize;
+                shared_terms += b.len();
             }
             let cc = ContactConstraint::new(iv, 7, 0.6, 0.04, 1e-3);
             let shared = cc.component_values(&pw);
             padded_contact += cc.is_padded(7) as usize;
             for (c, comp) in [&cc.fx, &cc.fy, &cc.fz, &cc.nx, &cc.ny].into_iter().enumerate() {
                 assert_eq!(shared[c].to_bits(), comp.poly.eval_pw(&pw).to_bits(), "interval {} wrench component {c}", iv.index);
+                values += 1;
+            }
+            // The force's three polynomials gathered again: the padded loop
+            // and the general one give each polynomial's own floats.
+            let force = waitr::constraints::KPolys::gather(&iv.wrench().force, 7, [&cc.fx.poly, &cc.fy.poly, &cc.fz.poly]);
+            let (fast, general) = (force.eval_pw(&pw), force.unpadded().eval_pw(&pw));
+            padded += force.is_padded(7) as usize;
+            for (c, comp) in [&cc.fx, &cc.fy, &cc.fz].into_iter().enumerate() {
+                assert_eq!(fast[c].to_bits(), comp.poly.eval_pw(&pw).to_bits(), "interval {} force {c}, padded", iv.index);
+                assert_eq!(general[c].to_bits(), comp.poly.eval_pw(&pw).to_bits(), "interval {} force {c}, term by term", iv.index);
                 values += 1;
             }
         }
@@ -355,8 +360,8 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let boxes: usize = reach.intervals.iter().map(|iv| iv.occupancy.len()).sum();
     // Both loops of `KPolys::eval_pw` are compared: the padded one (terms of
     // at most four factors, which is every term here) and the general one.
-    assert!(padded > 0 && padded_contact > 0, "{padded} of {} swept boxes' centres and {padded_contact} of {} wrenches padded", 20 * boxes, 20 * 16);
-    assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 5 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
+    assert!(padded > 0 && padded_contact > 0, "{padded} of {} forces and {padded_contact} of {} wrenches padded", 20 * 16, 20 * 16);
+    assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 8 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
 }
 
 /// Obstacles for one start: half scattered around the arm, half on the

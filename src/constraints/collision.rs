@@ -428,9 +428,8 @@ pub struct CollisionSet {
 #[derive(Clone, Debug)]
 pub struct CollisionGroup {
     pub centre: [crate::constraints::KPoly; 3],
-    /// `centre` over shared monomials, for values (the same floats).
-    pub centre_terms: crate::constraints::KPolys<3>,
-    /// `centre` over the set's [`MonomialBasis`] (the same floats again).
+    /// `centre` over the set's [`MonomialBasis`], for values (the same
+    /// floats as `centre[c].eval_pw`).
     pub centre_in_basis: BasisPolys<3>,
     pub constraints: Vec<CollisionConstraint>,
 }
@@ -461,7 +460,7 @@ impl CollisionSet {
         let mut builder = BasisBuilder::new();
         let groups = kept
             .into_iter()
-            .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_terms: o.center_terms.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
+            .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
             .collect();
         CollisionSet { groups, basis: builder.finish() }
     }

@@ -16,7 +16,7 @@
 //! Finally generators beyond `max_generators` are boxed (sum of absolute
 //! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
 
-use crate::constraints::{k_factors_into, KPoly, KPolys};
+use crate::constraints::{k_factors_into, KPoly};
 use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
 use crate::model::Model;
 use crate::pz::{product_with_cutoff, MatMat, Pz};
@@ -31,9 +31,6 @@ pub struct Occupancy {
     pub center: [KPoly; 3],
     /// Generators, independent of `k`.
     pub generators: Vec<Vec3>,
-    /// The centre's three polynomials over their shared monomials (the
-    /// optimiser's evaluation; the same floats as `center`).
-    pub center_terms: KPolys<3>,
 }
 
 impl Occupancy {
@@ -176,7 +173,6 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
         let mut gens = Vec::new();
         let centre_pz = pb.add(&rb.mul_vec(&Pz::constant(b.center)));
         let centre = split(&centre_pz, n, &mut gens);
-        let center_terms = KPolys::gather(&centre_pz, n, [&centre[0], &centre[1], &centre[2]]);
         for c in 0..3 {
             let h = b.half_extents[c];
             if h == 0.0 {
@@ -214,7 +210,7 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
                 gens.push(e);
             }
         }
-        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators), center_terms });
+        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators) });
     }
     out
 }
