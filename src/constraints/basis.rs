@@ -36,7 +36,7 @@ pub struct BasisPolys<const C: usize> {
 }
 
 /// Builds a [`MonomialBasis`], giving each distinct monomial one index.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct BasisBuilder {
     basis: MonomialBasis,
     /// Monomials of at most four factors with `j < 255`, packed into one
@@ -51,6 +51,12 @@ fn packed(factors: &[(u16, u8)]) -> Option<u64> {
         return None;
     }
     factors.iter().enumerate().try_fold(0u64, |key, (i, &(j, e))| (j < 255).then(|| key | ((((j as u64 + 1) << 8) | e as u64) << (16 * i))))
+}
+
+impl Default for BasisBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl BasisBuilder {
@@ -170,7 +176,7 @@ mod tests {
             vec![(0, 1), (1, 1), (2, 1), (3, 1), (4, 1)],
             vec![(0, 0)],
         ];
-        let mut b = BasisBuilder::new();
+        let mut b = BasisBuilder::default();
         let first: Vec<u32> = monomials.iter().map(|m| b.intern(m)).collect();
         let again: Vec<u32> = monomials.iter().map(|m| b.intern(m)).collect();
         assert_eq!(first, (0..monomials.len() as u32).collect::<Vec<_>>(), "every monomial is new the first time");

@@ -65,7 +65,6 @@ pub struct PlanningProblem {
     pub watched_limits: Vec<usize>,
 }
 
-/// A run of consecutive rows the optimiser sees, computed together.
 /// What every block evaluates at one `k`: the powers of `k` and the
 /// collision set's basis monomials (each formed once, for every swept box).
 struct AtK {
@@ -73,6 +72,7 @@ struct AtK {
     centres: Vec<f64>,
 }
 
+/// A run of consecutive rows the optimiser sees, computed together.
 struct Block {
     kind: BlockKind,
     rows: std::ops::Range<usize>,
