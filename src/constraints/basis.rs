@@ -8,9 +8,8 @@
 //!
 //! Floating point, for the optimiser only. Each value is the float of
 //! [`KPoly::eval_pw`](crate::constraints::KPoly::eval_pw): a monomial's
-//! value is formed as there (`1.0`, then times each power in the
-//! monomial's factor order), and the terms are added in the polynomial's
-//! own order. The sound bounds never use this.
+//! value is formed by the same [`PowTable::monomial`], and the terms are
+//! added in the polynomial's own order. The sound bounds never use this.
 
 use std::collections::HashMap;
 
@@ -107,23 +106,9 @@ impl MonomialBasis {
         self.len() == 0
     }
 
-    /// Every monomial's value at the table's `k`, into `out` (resized).
-    pub fn values_into(&self, pw: &PowTable, out: &mut Vec<f64>) {
-        out.clear();
-        out.extend(self.starts.windows(2).map(|w| {
-            let mut prod = 1.0;
-            for &(j, e) in &self.factors[w[0] as usize..w[1] as usize] {
-                prod *= pw.pow(j as usize, e);
-            }
-            prod
-        }));
-    }
-
-    /// Every monomial's value at the table's `k`.
+    /// Every monomial's value at the table's `k` ([`PowTable::monomial`]).
     pub fn values(&self, pw: &PowTable) -> Vec<f64> {
-        let mut out = Vec::with_capacity(self.len());
-        self.values_into(pw, &mut out);
-        out
+        self.starts.windows(2).map(|w| pw.monomial(&self.factors[w[0] as usize..w[1] as usize])).collect()
     }
 }
 

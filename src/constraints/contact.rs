@@ -66,6 +66,18 @@ impl PowTable {
         ((e as usize) <= Self::DEGREE).then(|| (j * (Self::DEGREE + 1) + e as usize) as u32)
     }
 
+    /// `Π k_j^e` over `factors`: `1.0`, then times each power in factor
+    /// order. Every polynomial in `k` forms its monomials here, so a shared
+    /// monomial has the same float wherever it is evaluated.
+    #[inline]
+    pub fn monomial(&self, factors: &[(u16, u8)]) -> f64 {
+        let mut prod = 1.0;
+        for &(j, e) in factors {
+            prod *= self.pow(j as usize, e);
+        }
+        prod
+    }
+
     #[inline]
     pub fn pow(&self, j: usize, e: u8) -> f64 {
         let e = e as usize;
@@ -129,11 +141,7 @@ impl KPoly {
         let mut start = 0usize;
         for (t, &g) in self.coeffs.iter().enumerate() {
             let end = self.starts[t + 1] as usize;
-            let mut prod = 1.0;
-            for &(j, e) in &self.factors[start..end] {
-                prod *= pw.pow(j as usize, e);
-            }
-            acc += g * prod;
+            acc += g * pw.monomial(&self.factors[start..end]);
             start = end;
         }
         acc
@@ -339,10 +347,7 @@ impl<const C: usize> KPolys<C> {
         let mut start = 0usize;
         for (t, g) in self.coeffs.iter().enumerate() {
             let end = self.starts[t + 1] as usize;
-            let mut prod = 1.0;
-            for &(j, e) in &self.factors[start..end] {
-                prod *= pw.pow(j as usize, e);
-            }
+            let prod = pw.monomial(&self.factors[start..end]);
             let bits = self.present[t];
             for c in 0..C {
                 if bits & (1 << c) != 0 {
