@@ -249,9 +249,14 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
     let st = states(model, &enc, s, b, mismatch);
     let alg = set_algebra(s);
+    // Among obstacles, only the boxes that interval kinematics over the
+    // state box cannot prove clear of all of them get an occupancy.
+    let needed = obstacles.filter(|_| s.occupancy_generators > 0).map(|o| super::boxes_near_obstacles(model, &st.qb, o));
     let rotations_alone = |q: &[Pz<1>]| -> Vec<Pz<9>> {
-        // The RNEA's forward pass forms exactly these, joint by joint.
-        model.joints.iter().enumerate().map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
+        // The RNEA's forward pass forms exactly these, joint by joint; only
+        // those the occupancy's pose chain reaches.
+        let used = super::occupancy::rotations_used(model, needed.as_deref());
+        model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
     };
     let (wrench, rnea_rotations, accel_dev) = match grouped {
         Some((w, a)) => (Some(w), None, a),
@@ -300,9 +305,6 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         }
     };
     let occupancy = if s.occupancy_generators > 0 {
-        // Among obstacles, only the boxes that interval kinematics over the
-        // state box cannot prove clear of all of them.
-        let needed = obstacles.map(|o| super::boxes_near_obstacles(model, &qb, o));
         super::occupancy(model, &Pzs { reduce: Some(s.occupancy_reduce), ..alg }, &rotations, i, s.occupancy_generators, needed.as_deref())
     } else {
         Vec::new()

@@ -116,25 +116,13 @@ fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     gens
 }
 
-/// Occupancy of the collision boxes over one interval, from the joint
-/// rotations `Rot_j(q_j)` of its joint-state enclosures (tracking error
-/// included), as the PZ-RNEA of the same interval computes them
-/// ([`crate::dynamics::object_wrench_and_rotations`]).
-///
-/// With `needed` (one flag per collision box), only the flagged boxes are
-/// computed, and the pose chain stops at the last frame they use; the poses
-/// it does compute are the same floats as the full chain's.
-///
-/// # Panics
-/// If `rotations` does not have one entry per joint, or `needed` one flag per box.
-#[track_caller]
-pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize, needed: Option<&[bool]>) -> Vec<Occupancy> {
+/// The pose-chain frame of every collision box that is wanted (`needed`
+/// flags it, or `needed` is `None`): 0 is the base, `j + 1` body `j`, `n + 1`
+/// the object. A box's link is a body frame, or a fixed child merged into
+/// one: only body frames are supported (the built-in model's boxes are);
+/// others get `None` and are skipped.
+fn box_frames(model: &Model, needed: Option<&[bool]>) -> Vec<Option<usize>> {
     let n = model.dof();
-    assert_eq!(rotations.len(), n, "occupancy: one rotation per joint");
-    assert!(needed.is_none_or(|f| f.len() == model.collision_boxes.len()), "occupancy: one flag per collision box");
-    // Frames 0 (base), 1..=n (bodies), n + 1 (object). A box's link is a
-    // body frame, or a fixed child merged into one: only body frames are
-    // supported here (the built-in model's boxes are), others are skipped.
     let frame_of = |link: &str| {
         if link == model.base_link {
             Some(0)
@@ -144,9 +132,35 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
             model.object.as_ref().filter(|o| o.link_name == link).map(|_| n + 1)
         }
     };
-    // The frame of every wanted box, and the last one the chain must reach.
-    let frames: Vec<Option<usize>> = model.collision_boxes.iter().enumerate().map(|(bi, b)| if needed.is_none_or(|f| f[bi]) { frame_of(&b.link) } else { None }).collect();
+    model.collision_boxes.iter().enumerate().map(|(bi, b)| if needed.is_none_or(|f| f[bi]) { frame_of(&b.link) } else { None }).collect()
+}
+
+/// How many joint rotations (the first ones) [`occupancy`] uses for the
+/// boxes `needed` flags: none when no box is wanted, all when the object is.
+pub fn rotations_used(model: &Model, needed: Option<&[bool]>) -> usize {
+    box_frames(model, needed).iter().flatten().max().map_or(0, |&last| last.min(model.dof()))
+}
+
+/// Occupancy of the collision boxes over one interval, from the joint
+/// rotations `Rot_j(q_j)` of its joint-state enclosures (tracking error
+/// included), as the PZ-RNEA of the same interval computes them
+/// ([`crate::dynamics::object_wrench_and_rotations`]).
+///
+/// With `needed` (one flag per collision box), only the flagged boxes are
+/// computed, and the pose chain stops at the last frame they use; the poses
+/// it does compute are the same floats as the full chain's. `rotations`
+/// needs only the first [`rotations_used`] joints' (more are ignored).
+///
+/// # Panics
+/// If `rotations` has fewer entries than [`rotations_used`], or `needed`
+/// does not have one flag per box.
+#[track_caller]
+pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize, needed: Option<&[bool]>) -> Vec<Occupancy> {
+    let n = model.dof();
+    assert!(needed.is_none_or(|f| f.len() == model.collision_boxes.len()), "occupancy: one flag per collision box");
+    let frames = box_frames(model, needed);
     let Some(last) = frames.iter().flatten().max().copied() else { return Vec::new() };
+    assert!(rotations.len() >= last.min(n), "occupancy: {} rotations for a chain of {} joints", rotations.len(), last.min(n));
     // Poses of the base and of each body's frame (and the object's), in frame order.
     let mut poses: Vec<(Pz<3>, Pz<9>)> = vec![(Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
