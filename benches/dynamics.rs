@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the float and interval dynamics on the built-in
-//! 7-DOF model. Results: `reports/bench/dynamics.md`.
+//! 7-DOF model, and of one step of the closed-loop simulation built on them
+//! (the experiment's simulator). Results: `reports/bench/dynamics.md`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use waitr::dynamics::{crba, forward_dynamics, rnea, RneaInput};
@@ -29,9 +30,41 @@ fn dynamics(c: &mut Criterion) {
     c.bench_function("interval crba (±3% parameters)", |b| b.iter(|| crba(&Intervals, &model, &ip, black_box(&iq))));
 }
 
+/// The simulator's step: the robust controller (its interval mismatch bound,
+/// with and without the rounding check the step's start makes), one RK4 step
+/// of the closed loop (the controller at all four stages, forward dynamics of
+/// the true system), and the monitor's check of one state.
+fn closed_loop(c: &mut Criterion) {
+    use rand::SeedableRng;
+    use waitr::control::{Gains, RobustController, TrackingBounds};
+    use waitr::sim::{check_state, rk4_step, sample_true_system};
+    use waitr::trajectory::{DesiredState, Plan, PlanSettings};
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let sys = sample_true_system(&model, &mut rand_chacha::ChaCha8Rng::seed_from_u64(3), false);
+    let start = DesiredState { q: vec![0.3, -0.7, 1.1, -1.9, 0.5, 1.2, -0.4], qd: vec![0.2; 7], qdd: vec![0.3; 7] };
+    let plan = Plan::new(start, vec![0.5, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5], &PlanSettings::for_joints(7));
+    // A state off the plan by a few tracking-error units, so that the robust term acts.
+    let (qs, qds, qdds) = plan.eval(0.4);
+    let q: Vec<f64> = qs.iter().map(|x| x + 2e-3).collect();
+    let qd: Vec<f64> = qds.iter().map(|x| x - 4e-3).collect();
+    c.bench_function("robust controller at a state (mismatch bound + rounding check)", |b| b.iter(|| ctrl.control(black_box(&q), &qd, &qs, &qds, &qdds)));
+    c.bench_function("robust controller at a state (mismatch bound only)", |b| b.iter(|| ctrl.control_with(black_box(&q), &qd, &qs, &qds, &qdds, false)));
+    let desired = |t: f64| plan.eval(t);
+    c.bench_function("closed-loop RK4 step, 1 ms (controller at 4 stages, true forward dynamics)", |b| {
+        b.iter(|| {
+            let (mut q, mut qd) = (q.clone(), qd.clone());
+            rk4_step(&ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q, &mut qd).unwrap()
+        })
+    });
+    let rec = rk4_step(&ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q.clone(), &mut qd.clone()).unwrap();
+    c.bench_function("monitor check of one state (contact, limits; no obstacles)", |b| b.iter(|| check_state(&model, &sys, &[], black_box(&rec.q), &rec.qd, &rec.qdd, &rec.u)));
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).measurement_time(std::time::Duration::from_secs(3)).warm_up_time(std::time::Duration::from_secs(1));
-    targets = dynamics
+    targets = dynamics, closed_loop
 }
 criterion_main!(benches);
