@@ -64,8 +64,18 @@ fn experiment_is_deterministic_and_shards_merge_into_one_run() {
                 let certs = std::fs::read_to_string(dir.join("certificates.jsonl")).unwrap();
                 assert_eq!(certs.lines().count() as u64, s["iterations"].as_u64().unwrap());
                 assert!(s["true_parameters"]["bodies"].as_array().unwrap().len() == 8);
+                // The simulation's share of the trial's time is recorded.
+                let (sim, wall) = (s["simulation_wall_time"].as_f64().unwrap(), s["wall_time"].as_f64().unwrap());
+                assert!(sim > 0.0 && sim < wall, "simulation {sim} s of {wall} s");
             }
         }
+        // The time split per method adds up to the trials' wall clock.
+        let results: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("results.json")).unwrap()).unwrap();
+        let rows = results["trials"].as_array().unwrap();
+        assert!(rows.iter().all(|t| t["simulation_time"].as_f64().is_some_and(|x| x > 0.0 && x < t["wall_time"].as_f64().unwrap())), "{rows:?}");
+        let split = table.lines().find(|l| l.starts_with("| WAITR + SL-HLP |") && l.matches('|').count() == 6).expect("a time-split row");
+        let cells: Vec<f64> = split.split('|').skip(2).take(4).map(|c| c.trim().parse().unwrap()).collect();
+        assert!(cells.iter().all(|&x| x >= -0.1) && (cells[1] + cells[2] + cells[3] - cells[0]).abs() < 0.2, "{split}");
     }
     // The shard with trial 0 drew the Fig. 3 plot of certified bounds vs truth.
     assert!(a.join("plots/constraints_waitr-sl.svg").is_file());

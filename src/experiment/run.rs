@@ -62,6 +62,10 @@ pub struct TrialRow {
     /// was recorded.
     #[serde(default)]
     pub wall_time: f64,
+    /// Of it, the time spent simulating (s); 0 in files written before it
+    /// was recorded.
+    #[serde(default)]
+    pub simulation_time: f64,
 }
 
 /// Outcome counts of one method.
@@ -176,7 +180,7 @@ pub fn summarise(summaries: &[TrialSummary], seed: u64, wall_time: f64, jobs_run
         .collect();
     let trials = summaries
         .iter()
-        .map(|s| TrialRow { method: s.method.clone(), trial: s.trial, seed: s.seed, outcome: s.outcome.clone(), violation: s.violation.clone(), iterations: s.iterations, planning_time: s.planning_time, wall_time: s.wall_time })
+        .map(|s| TrialRow { method: s.method.clone(), trial: s.trial, seed: s.seed, outcome: s.outcome.clone(), violation: s.violation.clone(), iterations: s.iterations, planning_time: s.planning_time, wall_time: s.wall_time, simulation_time: s.simulation_wall_time.unwrap_or(0.0) })
         .collect();
     Results { format: RESULTS_FORMAT.into(), seed, trials, summary, wall_time, graph, jobs_run }
 }

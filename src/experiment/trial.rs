@@ -133,6 +133,10 @@ pub struct TrialSummary {
     pub true_parameters: TrueParameters,
     /// Wall-clock time of the whole trial (s).
     pub wall_time: f64,
+    /// Of it, the time spent simulating the true system (s); `None` in
+    /// summaries written before it was recorded.
+    #[serde(default)]
+    pub simulation_wall_time: Option<f64>,
 }
 
 pub const SUMMARY_FORMAT: &str = "waitr-trial/1";
@@ -197,6 +201,7 @@ pub fn run_one(model: &Model, bounds: &TrackingBounds, world: &World, spec: Meth
         worst_tracking_ratio: sim.worst_tracking_ratio,
         true_parameters: sys.summary(model),
         wall_time: t0.elapsed().as_secs_f64(),
+        simulation_wall_time: Some(sim.wall_time),
     };
     Ok(TrialOutput { summary, certificates: rec.certificates, trajectory: std::mem::take(&mut sim.records) })
 }

@@ -48,6 +48,18 @@ pub fn table_markdown(r: &Results) -> String {
         let t = m.planning_time;
         s.push_str(&format!("| {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.3} |\n", label(&m.method), m.iterations, t.median, t.p95, t.max, m.overruns, m.worst_tracking_ratio));
     }
+    // Where each method's trials spent their own wall-clock time (core
+    // seconds: each trial runs on one core at a time).
+    if r.trials.iter().any(|t| t.simulation_time > 0.0) {
+        s.push_str("\n## Where the trials' time went (s, summed over trials)\n\n| method | trials' wall clock | planning | simulation | other (high-level planner, certificates, files) |\n|---|---|---|---|---|\n");
+        for m in &r.summary {
+            let rows: Vec<_> = r.trials.iter().filter(|t| t.method == m.method).collect();
+            let wall: f64 = rows.iter().map(|t| t.wall_time).sum();
+            let planning: f64 = rows.iter().map(|t| t.planning_time.mean * t.iterations as f64).sum();
+            let simulation: f64 = rows.iter().map(|t| t.simulation_time).sum();
+            s.push_str(&format!("| {} | {:.1} | {:.1} | {:.1} | {:.1} |\n", label(&m.method), wall, planning, simulation, wall - planning - simulation));
+        }
+    }
     if let Some(g) = &r.graph {
         s.push_str(&format!("\nRoadmap of the graph planner: {} nodes, {} edges ({}).\n", g.nodes, g.edges, if g.from_cache { format!("loaded from cache; built in {:.1} s", g.build_seconds) } else { format!("built in {:.1} s", g.build_seconds) }));
     }

@@ -30,18 +30,29 @@ pub struct Simulator<'a, 'm> {
     pub records: Vec<StepRecord>,
     /// Largest `|e_j| / ε_p` seen (a tracking-bound check the planner relies on).
     pub worst_tracking_ratio: f64,
+    /// Wall-clock time spent simulating (s), over every `execute`.
+    pub wall_time: f64,
 }
 
 impl<'a, 'm> Simulator<'a, 'm> {
     /// Starts at rest at `q0` (on the first plan's desired state).
     pub fn new(ctrl: RobustController<'a>, params: Vec<BodyParams<Float>>, q0: Vec<f64>, dt: f64, monitor: Monitor<'m>) -> Self {
         let n = q0.len();
-        Simulator { ctrl, params, dt, q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0 }
+        Simulator { ctrl, params, dt, q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0, wall_time: 0.0 }
     }
 }
 
 impl Executor for Simulator<'_, '_> {
     fn execute(&mut self, plan: &Plan, from: f64, to: f64) -> Result<(), (String, f64)> {
+        let started = std::time::Instant::now();
+        let result = self.execute_steps(plan, from, to);
+        self.wall_time += started.elapsed().as_secs_f64();
+        result
+    }
+}
+
+impl Simulator<'_, '_> {
+    fn execute_steps(&mut self, plan: &Plan, from: f64, to: f64) -> Result<(), (String, f64)> {
         let steps = ((to - from) / self.dt).round() as usize;
         let desired = |t: f64| plan.eval(t);
         let eps_p = self.ctrl.bounds.eps_p;
