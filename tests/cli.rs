@@ -194,3 +194,33 @@ fn a_reader_closing_the_pipe_early_is_no_panic() {
     // At least one run met the closed pipe (killed by SIGPIPE, no exit code).
     assert!(broken > 0, "no run wrote to a closed pipe");
 }
+
+/// `waitr bench` for both methods: the files it writes hold the timing
+/// statistics (ordered median ≤ p95 ≤ max, positive), the method, and the
+/// count of iterations it timed; ARMOUR's go beside WAITR's, not over them.
+#[test]
+fn cli_bench_times_both_methods_into_their_own_files() {
+    let dir = std::env::temp_dir().join(format!("waitr-cli-bench-{}", std::process::id()));
+    let out = dir.to_string_lossy().into_owned();
+    for (method, stem) in [("waitr", "planner"), ("armour", "planner-armour")] {
+        let (code, stdout, stderr) = waitr(&["bench", "--method", method, "--worlds", "1", "--iterations", "2", "--out", &out, "--json"]);
+        assert_eq!(code, 0, "{stderr}");
+        let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let on_disk: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{stem}.json"))).unwrap()).unwrap();
+        assert_eq!(doc, on_disk);
+        assert_eq!(doc["method"], method);
+        let n = doc["iterations"].as_u64().unwrap();
+        assert!((1..=2).contains(&n), "{n} iterations");
+        for part in ["planning_time", "reach_time", "optimise_time"] {
+            let t = &doc[part];
+            let (median, p95, max) = (t["median"].as_f64().unwrap(), t["p95"].as_f64().unwrap(), t["max"].as_f64().unwrap());
+            assert!(median > 0.0 && median <= p95 && p95 <= max, "{part}: {t}");
+        }
+        let md = std::fs::read_to_string(dir.join(format!("{stem}.md"))).unwrap();
+        assert!(md.contains(if method == "waitr" { "WAITR + straight-line HLP" } else { "ARMOUR + straight-line HLP" }), "{md}");
+    }
+    // WAITR's report is still there, untouched by the ARMOUR run.
+    assert!(std::fs::read_to_string(dir.join("planner.json")).unwrap().contains("\"method\": \"waitr\""));
+    expect_bad_input(&["bench", "--method", "rrt", "--out", &out], &["--method", "rrt"]);
+    let _ = std::fs::remove_dir_all(dir);
+}
