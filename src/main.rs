@@ -18,7 +18,7 @@ enum Command {
     Merge(waitr::cli::experiment::MergeArgs),
     /// The randomized soundness campaign over every enclosure (writes a report).
     Soundness(waitr::cli::soundness::SoundnessArgs),
-    /// Planning-iteration timing on standard worlds (writes reports/bench/planner.md).
+    /// Planning-iteration timing on standard worlds (writes reports/bench/planner.md, or planner-armour.md).
     Bench(waitr::cli::bench::BenchArgs),
     /// One trial on a world: plan, simulate, write certificates, trajectory and summary.
     Plan(waitr::cli::plan::PlanArgs),
