@@ -34,7 +34,7 @@ pub struct BenchArgs {
 }
 
 pub fn run(a: &BenchArgs) -> ExitCode {
-    let run = || -> crate::Result<serde_json::Value> {
+    let run = || -> crate::Result<(serde_json::Value, &str)> {
         let model = a.model.load()?;
         if !model.has_object() {
             return Err(crate::Error::input(format!("{}: the model has no object; bench needs one", model.source)));
@@ -82,15 +82,15 @@ pub fn run(a: &BenchArgs) -> ExitCode {
         );
         write_atomic(&a.out.join(format!("{stem}.json")), &serde_json::to_string_pretty(&doc).expect("json"))?;
         write_atomic(&a.out.join(format!("{stem}.md")), &md)?;
-        Ok(doc)
+        Ok((doc, stem))
     };
     match run() {
-        Ok(doc) => {
+        Ok((doc, stem)) => {
             if a.json {
                 println!("{doc}");
             } else {
                 let t = &doc["planning_time"];
-                println!("{} iterations: median {:.3} s, p95 {:.3} s, max {:.3} s; wrote {}/{}.md", doc["iterations"], t["median"].as_f64().unwrap_or(f64::NAN), t["p95"].as_f64().unwrap_or(f64::NAN), t["max"].as_f64().unwrap_or(f64::NAN), a.out.display(), if a.method == "armour" { "planner-armour" } else { "planner" });
+                println!("{} iterations: median {:.3} s, p95 {:.3} s, max {:.3} s; wrote {}/{}.md", doc["iterations"], t["median"].as_f64().unwrap_or(f64::NAN), t["p95"].as_f64().unwrap_or(f64::NAN), t["max"].as_f64().unwrap_or(f64::NAN), a.out.display(), stem);
             }
             ExitCode::SUCCESS
         }
