@@ -299,3 +299,79 @@ fn planner_constraint_gradients_match_finite_differences() {
     }
     assert!(compared == 6 * m && m > 100, "{compared} rows compared ({m} rows)");
 }
+
+#[test]
+fn coarse_first_wrench_leaves_the_optimisers_problem_unchanged() {
+    // With the contact wrench first computed per 16 intervals, the optimiser
+    // must see the same constraints with the same values and gradients as
+    // with the fine sets everywhere; only the certified bounds of intervals
+    // it never sees may be looser. Starts: a level tray at rest and a
+    // moving one, toward a waypoint beside them.
+    let model = builtin();
+    let obstacles = vec![BoxObstacle::axis_aligned([0.5, -0.3, 0.4], [0.04, 0.04, 0.04])];
+    let mut fine = planner(&model, Method::Waitr, obstacles.clone());
+    fine.settings.coarse_wrench_split = 0;
+    let coarse = planner(&model, Method::Waitr, obstacles);
+    assert!(coarse.settings.coarse_wrench_split > coarse.settings.reach.wrench_split, "the default must use the coarse pass");
+    // A level tray at rest (every contact row settles), and a start of a
+    // graph-planner trial (world seed 7, iteration 10), where the braking
+    // half's contact rows stay in view.
+    let starts = [
+        DesiredState::at_rest(level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0])),
+        DesiredState {
+            q: vec![-2.443635373267926, -1.6060482786357775, 1.214027123407657, 1.139024638368033, 1.1641732764861399, 0.3653402527450954, -2.578137189087616],
+            qd: vec![-0.02914116453754431, 0.05290656806708816, 0.05094051723713301, 0.01605018059686362, -0.04106713183637261, -0.03172436258153506, -0.030484229989085586],
+            qdd: vec![0.017707554054988556, 0.052737469086166576, 0.050777702111019146, 0.015998881310695073, -0.0409358078251701, -0.03162291477256404, -0.03038674786214212],
+        },
+    ];
+    let mut rng = common_rng(5);
+    let (mut compared, mut looser) = (0usize, 0usize);
+    for start in &starts {
+        let waypoint: Vec<f64> = start.q.iter().map(|x| x + 0.1).collect();
+        let (a, b) = (fine.problem(start, &waypoint).unwrap(), coarse.problem(start, &waypoint).unwrap());
+        let m = a.constraint_count();
+        assert_eq!(m, b.constraint_count());
+        eprintln!("start at q̇ = {:?}: {m} constraints seen", &start.qd[..2]);
+        for _ in 0..20 {
+            let k: Vec<f64> = (0..7).map(|_| rng() * 2.0 - 1.0).collect();
+            let (mut va, mut vb) = (vec![0.0; m], vec![0.0; m]);
+            let (mut ga, mut gb) = (vec![0.0; m * 7], vec![0.0; m * 7]);
+            a.eval_constraints(&k, &mut va, Some(&mut ga));
+            b.eval_constraints(&k, &mut vb, Some(&mut gb));
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&va), bits(&vb), "values at {k:?}");
+            assert_eq!(bits(&ga), bits(&gb), "gradients at {k:?}");
+            compared += m;
+            // Both certify k or both reject it; the coarse bounds may differ
+            // (they are usually looser) but must prove the same.
+            match (a.certify(&k), b.certify(&k)) {
+                (Ok(fa), Ok(fb)) => {
+                    for (x, y) in fa.iter().zip(&fb) {
+                        for (p, q) in [(&x.separation, &y.separation), (&x.slip, &y.slip), (&x.tip, &y.tip)] {
+                            if let (Some(p), Some(q)) = (p, q) {
+                                looser += usize::from(q.upper > p.upper);
+                                assert!(q.upper < 0.0);
+                            }
+                        }
+                        assert_eq!(format!("{:?}", (&x.collision, &x.joint_position, &x.joint_velocity, &x.torque)), format!("{:?}", (&y.collision, &y.joint_position, &y.joint_velocity, &y.torque)));
+                    }
+                }
+                (Err(_), Err(_)) => {}
+                (x, y) => panic!("certify disagrees at {k:?}: fine {:?}, coarse {:?}", x.is_ok(), y.is_ok()),
+            }
+        }
+    }
+    eprintln!("coarse first: {compared} constraint values compared; {looser} certified contact bounds looser");
+    assert!(looser > 0, "the coarse pass kept no wrench: nothing was compared");
+    assert!(compared > 0, "no constraint was seen");
+}
+
+fn common_rng(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

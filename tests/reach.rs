@@ -151,6 +151,8 @@ fn reach_wrench_contains_sampled_wrenches_for_other_groupings() {
     let tally = Tally::new("reach_wrench_groupings");
     wrench_suite(&tally, 32, 2, 31, 1);
     wrench_suite(&tally, 33, 2, 31, 3);
+    // The planner's coarse first pass (`PlannerSettings::coarse_wrench_split`).
+    wrench_suite(&tally, 34, 1, 32, 16);
     tally.finish(10_000);
 }
 
@@ -420,4 +422,55 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
     }
     eprintln!("limit components: {checked} checks on 4 rollouts (2 per input enclosure)");
     assert!(checked > 3 * 900 * 7 * 2, "checked only {checked}");
+}
+
+#[test]
+fn reach_coarse_first_keeps_the_coarse_wrench_only_where_settled() {
+    // Intervals whose fine group has an unsettled member carry the fine
+    // computation's sets float for float; the others carry the coarse
+    // computation's wrench, which the predicate accepted. Every set but the
+    // wrench (and its acceleration bound) is the fine computation's.
+    use waitr::reach::{reach_iteration_among, reach_iteration_coarse_first, CoarseFirst, IntervalReach};
+    let model = builtin();
+    let tb = bounds(&model);
+    let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+    let mut r = rng(41);
+    let obstacles = vec![waitr::constraints::BoxObstacle::axis_aligned([0.45, 0.1, 0.5], [0.05, 0.05, 0.05])];
+    let (mut kept_total, mut redone_total) = (0, 0);
+    for round in 0..3 {
+        // A level tray at rest, where the early intervals settle, and a moving start.
+        let start = if round == 0 { level_start(&model, &mut r) } else { start_state(&mut r) };
+        let mut s = ReachSettings::for_model(&model);
+        s.plan.n_t = 64;
+        // The planner's test, and an arbitrary pattern that splits pairs.
+        let never_active = |iv: &IntervalReach| {
+            let v = ContactConstraint::new(iv, 7, mu, radius, 0.01).upper_over_all_k();
+            v.sep < -1e-3 && v.slip < -1e-3 && v.tip < -1e-3
+        };
+        let pattern = |iv: &IntervalReach| iv.index % 5 != 3;
+        let settled: &(dyn Fn(&IntervalReach) -> bool + Sync) = if round == 2 { &pattern } else { &never_active };
+        let (got, kept) = reach_iteration_coarse_first(&model, &start, &s, &tb, &obstacles, &CoarseFirst { split: 16, settled }).unwrap();
+        let fine = reach_iteration_among(&model, &start, &s, &tb, &obstacles).unwrap();
+        let coarse = reach_iteration_among(&model, &start, &ReachSettings { wrench_split: 16, ..s.clone() }, &tb, &obstacles).unwrap();
+        let kept_before = kept_total;
+        let wrench_of = |x: &IntervalReach| format!("{:?}", (&x.wrench().force, &x.wrench().moment, x.accel_dev));
+        let rest_of = |x: &IntervalReach| format!("{:?}", (&x.occupancy, &x.input, x.input_radius, x.rho_norm, x.c_norm, &x.q, &x.qd, x.t, x.index));
+        for i in 0..64 {
+            let (g, f, c) = (&got.intervals[i], &fine.intervals[i], &coarse.intervals[i]);
+            assert_eq!(rest_of(g), rest_of(f), "round {round}, interval {i}");
+            let pair = [i - i % 2, i - i % 2 + 1];
+            if kept[i] {
+                assert_eq!(wrench_of(g), wrench_of(c), "round {round}, interval {i}");
+                assert!(pair.iter().all(|&j| settled(&coarse.intervals[j])), "round {round}: interval {i} kept beside an unsettled one");
+                kept_total += 1;
+            } else {
+                assert_eq!(wrench_of(g), wrench_of(f), "round {round}, interval {i}");
+                assert!(pair.iter().any(|&j| !settled(&coarse.intervals[j])), "round {round}: interval {i} redone in a settled pair");
+                redone_total += 1;
+            }
+        }
+        eprintln!("round {round}: {} of 64 intervals kept the coarse wrench", kept_total - kept_before);
+    }
+    eprintln!("coarse first: {kept_total} intervals kept the coarse wrench, {redone_total} were redone");
+    assert!(kept_total > 20 && redone_total > 20, "{kept_total} kept, {redone_total} redone");
 }

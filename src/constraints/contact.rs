@@ -384,45 +384,90 @@ impl Component {
     /// indeterminate and free of all others therefore contribute
     /// `‖g_group‖₂` instead of `Σ|g|`; everything else contributes `|g|`.
     pub fn from_pz<const N: usize>(p: &Pz<N>, c: usize, n_joints: usize) -> Component {
-        use crate::pz::IndetKind;
+        Component::from_roles(p, c, &Roles::of(p, n_joints))
+    }
+
+    /// [`Component::from_pz`] with the monomials' roles found beforehand
+    /// (they are the same for every component of `p`).
+    pub fn from_roles<const N: usize>(p: &Pz<N>, c: usize, roles: &Roles) -> Component {
+        assert_eq!(roles.roles.len(), p.len(), "Component::from_roles: roles of another PZ");
         let mut poly = KPoly::constant(p.center()[c]);
         let mut radius = p.remainder()[c];
         let mut ball_sq = [0.0f64; 3];
-        let mut factors = Vec::new();
-        for i in 0..p.len() {
+        for (i, role) in roles.roles.iter().enumerate() {
             let g = p.coeff(i)[c];
             if g == 0.0 {
                 continue;
             }
-            if k_factors_into(p, i, n_joints, &mut factors) {
-                // Tiny k-terms go to the radius (`|k^α| ≤ 1`): the optimiser
-                // evaluates far fewer terms for a negligible widening.
-                if g.abs() < FOLD_BELOW {
-                    radius = add_up(radius, g.abs());
-                } else {
-                    poly.push_term(&factors, g);
+            match *role {
+                Role::K { start, end } => {
+                    // Tiny k-terms go to the radius (`|k^α| ≤ 1`): the optimiser
+                    // evaluates far fewer terms for a negligible widening.
+                    if g.abs() < FOLD_BELOW {
+                        radius = add_up(radius, g.abs());
+                    } else {
+                        poly.push_term(&roles.factors[start as usize..end as usize], g);
+                    }
                 }
-                continue;
-            }
-            let mono = p.monomial(i);
-            let group = match mono.as_slice() {
-                [(v, 1)] => match v.kind() {
-                    IndetKind::TrackingPos => Some(0),
-                    IndetKind::TrackingVel => Some(1),
-                    IndetKind::TrackingAcc => Some(2),
-                    _ => None,
-                },
-                _ => None,
-            };
-            match group {
-                Some(gi) => ball_sq[gi] = add_up(ball_sq[gi], crate::interval::round::mul_up(g.abs(), g.abs())),
-                None => radius = add_up(radius, g.abs()),
+                Role::Ball(gi) => ball_sq[gi] = add_up(ball_sq[gi], crate::interval::round::mul_up(g.abs(), g.abs())),
+                Role::Other => radius = add_up(radius, g.abs()),
             }
         }
         for b in ball_sq {
             radius = add_up(radius, crate::interval::round::sqrt_up(b));
         }
         Component { poly, radius }
+    }
+}
+
+/// How one monomial enters a [`Component`]: a term of `P(k)` (its `k`
+/// factors), a term of one tracking group's 2-norm, or the radius.
+#[derive(Clone, Copy, Debug)]
+enum Role {
+    K { start: u32, end: u32 },
+    Ball(usize),
+    Other,
+}
+
+/// The roles of a PZ's monomials, shared by all its components.
+#[derive(Clone, Debug)]
+pub struct Roles {
+    roles: Vec<Role>,
+    factors: Vec<(usize, u8)>,
+}
+
+impl Roles {
+    pub fn of<const N: usize>(p: &Pz<N>, n_joints: usize) -> Roles {
+        use crate::pz::IndetKind;
+        let mut factors = Vec::new();
+        let mut mono = Vec::new();
+        let roles = (0..p.len())
+            .map(|i| {
+                if k_factors_into(p, i, n_joints, &mut mono) {
+                    let start = factors.len() as u32;
+                    factors.extend_from_slice(&mono);
+                    return Role::K { start, end: factors.len() as u32 };
+                }
+                // Linear in one tracking indeterminate and free of all others?
+                let (mut count, mut first) = (0, None);
+                p.all_factors(i, |v, e| {
+                    count += 1;
+                    first = Some((v, e));
+                    count < 2
+                });
+                let group = match (count, first) {
+                    (1, Some((v, 1))) => match v.kind() {
+                        IndetKind::TrackingPos => Some(0),
+                        IndetKind::TrackingVel => Some(1),
+                        IndetKind::TrackingAcc => Some(2),
+                        _ => None,
+                    },
+                    _ => None,
+                };
+                group.map_or(Role::Other, Role::Ball)
+            })
+            .collect();
+        Roles { roles, factors }
     }
 }
 
@@ -472,8 +517,9 @@ impl ContactConstraint {
     pub fn new(r: &IntervalReach, n_joints: usize, mu: f64, patch_radius: f64, margin: f64) -> Self {
         assert!(mu >= 0.0 && patch_radius >= 0.0 && margin > 0.0, "ContactConstraint::new: mu {mu}, radius {patch_radius}, margin {margin}");
         let w = r.wrench();
-        let (fx, fy, fz) = (Component::from_pz(&w.force, 0, n_joints), Component::from_pz(&w.force, 1, n_joints), Component::from_pz(&w.force, 2, n_joints));
-        let (nx, ny) = (Component::from_pz(&w.moment, 0, n_joints), Component::from_pz(&w.moment, 1, n_joints));
+        let (force_roles, moment_roles) = (Roles::of(&w.force, n_joints), Roles::of(&w.moment, n_joints));
+        let (fx, fy, fz) = (Component::from_roles(&w.force, 0, &force_roles), Component::from_roles(&w.force, 1, &force_roles), Component::from_roles(&w.force, 2, &force_roles));
+        let (nx, ny) = (Component::from_roles(&w.moment, 0, &moment_roles), Component::from_roles(&w.moment, 1, &moment_roles));
         let force_terms = KPolys::gather(&w.force, n_joints, [&fx.poly, &fy.poly, &fz.poly]);
         let moment_terms = KPolys::gather(&w.moment, n_joints, [&nx.poly, &ny.poly]);
         ContactConstraint {

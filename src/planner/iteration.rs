@@ -2,14 +2,14 @@
 //! start state, the constraint polynomials, optimisation within the time
 //! limit, the rigorous re-check of the proposed `k`, and the certificate.
 
-use super::problem::{Objective, PlanningProblem, Rejection};
+use super::problem::{contact_never_active, Objective, PlanningProblem, Rejection};
 use super::solver::{OpenSolver, Solver, SolverOutcome};
 use crate::certificate::{Certificate, ContactRecord, SolverRecord, StartState, Timings, TrackingRecord, FORMAT};
 use crate::constraints::{limit_constraints, BoxObstacle, CollisionSet, ContactConstraint};
 use crate::control::TrackingBounds;
 use crate::error::Result;
 use crate::model::Model;
-use crate::reach::{reach_iteration_among, ReachSettings};
+use crate::reach::{reach_iteration_coarse_first, CoarseFirst, IntervalReach, ReachSettings};
 use rayon::prelude::*;
 use crate::trajectory::{DesiredState, Plan};
 use std::borrow::Cow;
@@ -44,11 +44,18 @@ pub struct PlannerSettings {
     /// Wall-clock limit of one iteration (reachable sets included); `None`
     /// means `t_p`.
     pub time_limit: Option<Duration>,
+    /// WAITR computes the contact wrench first per group of this many
+    /// intervals, and again per group of `reach.wrench_split` only where
+    /// some interval's contact constraints could still become active for
+    /// some `k` (`reach::reach_iteration_coarse_first`); the optimiser sees
+    /// the same constraints, from the same sets. 0 or at most
+    /// `reach.wrench_split`: off.
+    pub coarse_wrench_split: usize,
 }
 
 impl PlannerSettings {
     pub fn for_model(model: &Model, method: Method) -> Self {
-        PlannerSettings { method, reach: ReachSettings { wrench: method == Method::Waitr, ..ReachSettings::for_model(model) }, normal_margin: 0.01, solver_margin: 1e-3, time_limit: None }
+        PlannerSettings { method, reach: ReachSettings { wrench: method == Method::Waitr, ..ReachSettings::for_model(model) }, normal_margin: 0.01, solver_margin: 1e-3, time_limit: None, coarse_wrench_split: 16 }
     }
 }
 
@@ -79,7 +86,7 @@ impl<'a> Planner<'a> {
     /// The optimisation problem of one iteration from the reachable sets.
     ///
     /// # Errors
-    /// As [`reach_iteration_among`].
+    /// As [`crate::reach::reach_iteration_among`].
     pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
         let model = self.model;
         let n = model.dof();
@@ -91,12 +98,32 @@ impl<'a> Planner<'a> {
         } else {
             Cow::Owned(ReachSettings { wrench: needs_wrench, ..self.settings.reach.clone() })
         };
-        let reach = reach_iteration_among(model, start, &reach_settings, &self.bounds, &self.obstacles)?;
         let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
-        // Each interval's constraints are built on their own (in parallel;
-        // `collect` keeps the interval order).
+        // An interval whose coarse contact constraints are below the margin
+        // for every k is one the optimiser would not see with finer sets
+        // either; its constraint is kept, as it is built from the sets the
+        // interval keeps.
+        let contact_of = |r: &IntervalReach| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin);
+        let kept: std::sync::Mutex<Vec<Option<ContactConstraint>>> = std::sync::Mutex::new((0..self.settings.reach.plan.n_t).map(|_| None).collect());
+        let settled = |r: &IntervalReach| {
+            let c = contact_of(r);
+            let never = contact_never_active(&c, self.settings.solver_margin);
+            if never {
+                kept.lock().expect("no panic while holding the lock")[r.index] = Some(c);
+            }
+            never
+        };
+        let coarse = CoarseFirst { split: self.settings.coarse_wrench_split, settled: &settled };
+        let (reach, coarse_kept) = reach_iteration_coarse_first(model, start, &reach_settings, &self.bounds, &self.obstacles, &coarse)?;
+        let mut kept = kept.into_inner().expect("no panic while holding the lock");
+        // The others are built on their own (in parallel; `collect` keeps
+        // the interval order).
         let contact = match self.settings.method {
-            Method::Waitr => reach.intervals.par_iter().map(|r| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin)).collect(),
+            Method::Waitr => {
+                // Only where the interval kept the coarse wrench it was built from.
+                let built: Vec<Option<ContactConstraint>> = reach.intervals.iter().map(|r| kept[r.index].take().filter(|_| coarse_kept[r.index])).collect();
+                reach.intervals.par_iter().zip(built).map(|(r, c)| c.unwrap_or_else(|| contact_of(r))).collect()
+            }
             Method::Armour => Vec::new(),
         };
         let limits = reach.intervals.par_iter().flat_map_iter(|r| limit_constraints(model, r)).collect();

@@ -144,16 +144,18 @@ pub struct Rejection {
     pub upper: f64,
 }
 
+/// Whether a contact constraint stays below `−solver_margin` for every `k`
+/// (all three parts), so that the optimiser need not see it.
+pub fn contact_never_active(c: &ContactConstraint, solver_margin: f64) -> bool {
+    let v = c.upper_over_all_k();
+    v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin
+}
+
 impl PlanningProblem {
     /// The problem, with the constraints that cannot become active for any
     /// `k` left out of the optimiser's view.
     pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
-        let watched_contact = (0..contact.len())
-            .filter(|&i| {
-                let v = contact[i].upper_over_all_k();
-                !(v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin)
-            })
-            .collect();
+        let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
         let watched_limits = (0..limits.len()).filter(|&i| !(limits[i].upper_over_all_k() < -solver_margin)).collect();
         PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits }
     }

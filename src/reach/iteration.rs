@@ -9,9 +9,12 @@
 //! - the contact wrench: the ordinary PZ-RNEA of those states with interval
 //!   inertial parameters (the object feels the executed motion), computed
 //!   once per group of `wrench_split` intervals over their union and
-//!   restricted in time to each (`Pz::restrict`); skipped
-//!   when not asked for (the ARMOUR baseline), in which case the joint
-//!   rotations that the occupancy needs are formed on their own;
+//!   restricted in time to each (`Pz::restrict`), or, for the planner
+//!   ([`reach_iteration_coarse_first`]), first per larger group and again
+//!   per `wrench_split` only where the coarse sets do not settle the
+//!   contact constraints; skipped when not asked for (the ARMOUR baseline),
+//!   in which case the joint rotations that the occupancy needs are formed
+//!   on their own;
 //! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
 //!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters, or (the default,
 //!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
@@ -330,6 +333,53 @@ pub fn reach_iteration(model: &Model, start: &DesiredState, settings: &ReachSett
 /// As [`reach_iteration`].
 pub fn reach_iteration_among(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: &[BoxObstacle]) -> Result<ReachSet> {
     reach_iteration_impl(model, start, settings, bounds, Some(obstacles))
+}
+
+/// A coarse first pass over the contact wrench, for a caller that needs the
+/// sets of `ReachSettings::wrench_split` only where coarser ones leave its
+/// question open ([`reach_iteration_coarse_first`]).
+pub struct CoarseFirst<'a> {
+    /// Intervals per group of the first pass (more than `wrench_split`).
+    pub split: usize,
+    /// Whether an interval's sets, with the coarse wrench, already serve
+    /// the caller (for the planner: every contact constraint is below its
+    /// margin for every `k`, so the optimiser never sees it).
+    pub settled: &'a (dyn Fn(&IntervalReach) -> bool + Sync),
+}
+
+/// [`reach_iteration_among`] with the contact wrench computed first per
+/// group of `coarse.split` intervals; every group of `wrench_split` with an
+/// interval that `coarse.settled` rejects is computed again as
+/// [`reach_iteration_among`] computes it, so those intervals get its sets
+/// float for float. The settled intervals keep their coarse wrench (sound
+/// too, only wider: proof `reach_wrench.md` (f) holds for any group size);
+/// every other set is [`reach_iteration_among`]'s. Also says, per interval,
+/// whether it kept its coarse wrench.
+///
+/// # Errors
+/// As [`reach_iteration`].
+pub fn reach_iteration_coarse_first(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: &[BoxObstacle], coarse: &CoarseFirst<'_>) -> Result<(ReachSet, Vec<bool>)> {
+    let split = settings.wrench_split.max(1);
+    if !settings.wrench || split == 1 || coarse.split <= split {
+        return Ok((reach_iteration_impl(model, start, settings, bounds, Some(obstacles))?, vec![false; settings.plan.n_t]));
+    }
+    let mut first = reach_iteration_impl(model, start, &ReachSettings { wrench_split: coarse.split, ..settings.clone() }, bounds, Some(obstacles))?;
+    let settled: Vec<bool> = first.intervals.par_iter().map(|r| (coarse.settled)(r)).collect();
+    let n_t = settings.plan.n_t;
+    let redo: Vec<usize> = (0..n_t.div_ceil(split)).filter(|g| (g * split..((g + 1) * split).min(n_t)).any(|i| !settled[i])).collect();
+    let mismatch = MismatchBound::new(model);
+    let mut kept = vec![true; n_t];
+    let fine: Vec<Vec<(ContactWrench, f64)>> = redo.par_iter().map(|&g| group_wrench(model, start, settings, bounds, &mismatch, g * split, ((g + 1) * split).min(n_t))).collect();
+    for (g, members) in redo.iter().zip(fine) {
+        for (j, (w, a)) in members.into_iter().enumerate() {
+            let iv = &mut first.intervals[g * split + j];
+            iv.wrench = Some(w);
+            iv.accel_dev = a;
+            kept[g * split + j] = false;
+        }
+    }
+    first.settings = settings.clone();
+    Ok((first, kept))
 }
 
 fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: Option<&[BoxObstacle]>) -> Result<ReachSet> {
