@@ -9,7 +9,7 @@ use crate::constraints::{limit_constraints, BoxObstacle, CollisionSet, ContactCo
 use crate::control::TrackingBounds;
 use crate::error::Result;
 use crate::model::Model;
-use crate::reach::{reach_iteration_coarse_first, CoarseFirst, IntervalReach, ReachSettings};
+use crate::reach::{reach_iteration_coarse_first, CoarseFirst, IntervalReach, ReachSet, ReachSettings};
 use rayon::prelude::*;
 use crate::trajectory::{DesiredState, Plan};
 use std::borrow::Cow;
@@ -69,6 +69,18 @@ pub struct IterationOutcome {
     pub rejection: Option<Rejection>,
 }
 
+/// One iteration's reachable sets and contact constraints
+/// ([`Planner::reach_and_contact`]).
+#[derive(Clone, Debug)]
+pub struct ContactSets {
+    pub reach: ReachSet,
+    /// Per interval (empty for the ARMOUR baseline).
+    pub contact: Vec<ContactConstraint>,
+    /// Per interval: whether it kept the wrench of the coarse first pass
+    /// (`PlannerSettings::coarse_wrench_split`).
+    pub coarse_kept: Vec<bool>,
+}
+
 /// A planner for one model, world and method.
 pub struct Planner<'a> {
     pub model: &'a Model,
@@ -83,11 +95,12 @@ impl<'a> Planner<'a> {
         Planner { model, bounds, settings, obstacles, solver: Box::new(OpenSolver::default()) }
     }
 
-    /// The optimisation problem of one iteration from the reachable sets.
+    /// The reachable sets of one iteration and WAITR's contact constraints
+    /// (none for the ARMOUR baseline), as [`Planner::problem`] forms them.
     ///
     /// # Errors
     /// As [`crate::reach::reach_iteration_among`].
-    pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
+    pub fn reach_and_contact(&self, start: &DesiredState) -> Result<ContactSets> {
         let model = self.model;
         let n = model.dof();
         // The ARMOUR baseline has no contact constraints, so it skips the
@@ -126,6 +139,16 @@ impl<'a> Planner<'a> {
             }
             Method::Armour => Vec::new(),
         };
+        Ok(ContactSets { reach, contact, coarse_kept })
+    }
+
+    /// The optimisation problem of one iteration from the reachable sets.
+    ///
+    /// # Errors
+    /// As [`crate::reach::reach_iteration_among`].
+    pub fn problem(&self, start: &DesiredState, waypoint: &[f64]) -> Result<PlanningProblem> {
+        let model = self.model;
+        let ContactSets { reach, contact, .. } = self.reach_and_contact(start)?;
         let limits = reach.intervals.par_iter().flat_map_iter(|r| limit_constraints(model, r)).collect();
         let collision = CollisionSet::new(reach.intervals.iter().flat_map(|r| r.occupancy.iter()), &self.obstacles);
         let objective = Objective { start: start.clone(), plan: self.settings.reach.plan.clone(), waypoint: waypoint.to_vec(), continuous: model.joints.iter().map(|j| j.position_limit.is_none()).collect() };
@@ -135,7 +158,7 @@ impl<'a> Planner<'a> {
     /// Plan from the desired state `start` toward `waypoint`, warm-started at `warm`.
     ///
     /// # Errors
-    /// As [`reach_iteration_among`] (bad lengths, no object).
+    /// As [`crate::reach::reach_iteration_among`] (bad lengths, no object).
     pub fn plan_iteration(&self, iteration: usize, start: &DesiredState, waypoint: &[f64], warm: &[f64]) -> Result<IterationOutcome> {
         let t0 = Instant::now();
         let limit = self.settings.time_limit.unwrap_or(Duration::from_secs_f64(self.settings.reach.plan.t_p));

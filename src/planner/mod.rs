@@ -8,7 +8,7 @@ mod problem;
 mod receding;
 mod solver;
 
-pub use iteration::{IterationOutcome, Method, Planner, PlannerSettings};
+pub use iteration::{ContactSets, IterationOutcome, Method, Planner, PlannerSettings};
 pub use hlp::wrap_angle;
 pub use problem::{Objective, PlanningProblem, Rejection};
 pub use receding::{at_goal, run_trial, Executor, NominalExecutor, Outcome, TrialRecord, TrialSettings};
