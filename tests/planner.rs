@@ -3,6 +3,9 @@
 //! accepted plan's certificate has all bounds below zero, and a rejected
 //! candidate is never certified.
 
+mod common;
+
+use rand::Rng;
 use waitr::certificate::Certificate;
 use waitr::constraints::BoxObstacle;
 use waitr::control::{Gains, TrackingBounds};
@@ -324,7 +327,7 @@ fn coarse_first_wrench_leaves_the_optimisers_problem_unchanged() {
             qdd: vec![0.017707554054988556, 0.052737469086166576, 0.050777702111019146, 0.015998881310695073, -0.0409358078251701, -0.03162291477256404, -0.03038674786214212],
         },
     ];
-    let mut rng = common_rng(5);
+    let mut r = common::rng(5);
     let (mut compared, mut looser) = (0usize, 0usize);
     for start in &starts {
         let waypoint: Vec<f64> = start.q.iter().map(|x| x + 0.1).collect();
@@ -333,7 +336,7 @@ fn coarse_first_wrench_leaves_the_optimisers_problem_unchanged() {
         assert_eq!(m, b.constraint_count());
         eprintln!("start at q̇ = {:?}: {m} constraints seen", &start.qd[..2]);
         for _ in 0..20 {
-            let k: Vec<f64> = (0..7).map(|_| rng() * 2.0 - 1.0).collect();
+            let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
             let (mut va, mut vb) = (vec![0.0; m], vec![0.0; m]);
             let (mut ga, mut gb) = (vec![0.0; m * 7], vec![0.0; m * 7]);
             a.eval_constraints(&k, &mut va, Some(&mut ga));
@@ -364,14 +367,4 @@ fn coarse_first_wrench_leaves_the_optimisers_problem_unchanged() {
     eprintln!("coarse first: {compared} constraint values compared; {looser} certified contact bounds looser");
     assert!(looser > 0, "the coarse pass kept no wrench: nothing was compared");
     assert!(compared > 0, "no constraint was seen");
-}
-
-fn common_rng(seed: u64) -> impl FnMut() -> f64 {
-    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64
-    }
 }

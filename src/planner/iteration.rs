@@ -117,24 +117,24 @@ impl<'a> Planner<'a> {
         // either; its constraint is kept, as it is built from the sets the
         // interval keeps.
         let contact_of = |r: &IntervalReach| ContactConstraint::new(r, n, mu, radius, self.settings.normal_margin);
-        let kept: std::sync::Mutex<Vec<Option<ContactConstraint>>> = std::sync::Mutex::new((0..self.settings.reach.plan.n_t).map(|_| None).collect());
+        let kept: Vec<std::sync::OnceLock<ContactConstraint>> = (0..self.settings.reach.plan.n_t).map(|_| std::sync::OnceLock::new()).collect();
         let settled = |r: &IntervalReach| {
             let c = contact_of(r);
             let never = contact_never_active(&c, self.settings.solver_margin);
             if never {
-                kept.lock().expect("no panic while holding the lock")[r.index] = Some(c);
+                // Each interval is tested once.
+                let _ = kept[r.index].set(c);
             }
             never
         };
         let coarse = CoarseFirst { split: self.settings.coarse_wrench_split, settled: &settled };
         let (reach, coarse_kept) = reach_iteration_coarse_first(model, start, &reach_settings, &self.bounds, &self.obstacles, &coarse)?;
-        let mut kept = kept.into_inner().expect("no panic while holding the lock");
         // The others are built on their own (in parallel; `collect` keeps
         // the interval order).
         let contact = match self.settings.method {
             Method::Waitr => {
                 // Only where the interval kept the coarse wrench it was built from.
-                let built: Vec<Option<ContactConstraint>> = reach.intervals.iter().map(|r| kept[r.index].take().filter(|_| coarse_kept[r.index])).collect();
+                let built: Vec<Option<ContactConstraint>> = kept.into_iter().zip(&coarse_kept).map(|(c, &coarse)| c.into_inner().filter(|_| coarse)).collect();
                 reach.intervals.par_iter().zip(built).map(|(r, c)| c.unwrap_or_else(|| contact_of(r))).collect()
             }
             Method::Armour => Vec::new(),
