@@ -31,13 +31,14 @@ fn dynamics(c: &mut Criterion) {
 }
 
 /// The simulator's step: the robust controller (its interval mismatch bound,
-/// with and without the rounding check the step's start makes), one RK4 step
-/// of the closed loop (the controller at all four stages, forward dynamics of
-/// the true system), and the monitor's check of one state.
+/// with and without the rounding check the step's start makes), one step of
+/// the closed loop by RK4 and by the midpoint rule (the controller at every
+/// stage, forward dynamics of the true system), and the monitor's check of
+/// one state.
 fn closed_loop(c: &mut Criterion) {
     use rand::SeedableRng;
     use waitr::control::{Gains, RobustController, TrackingBounds};
-    use waitr::sim::{check_state, rk4_step, sample_true_system};
+    use waitr::sim::{check_state, integrate_step, sample_true_system, Integrator};
     use waitr::trajectory::{DesiredState, Plan, PlanSettings};
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
@@ -52,13 +53,15 @@ fn closed_loop(c: &mut Criterion) {
     c.bench_function("robust controller at a state (mismatch bound + rounding check)", |b| b.iter(|| ctrl.control(black_box(&q), &qd, &qs, &qds, &qdds)));
     c.bench_function("robust controller at a state (mismatch bound only)", |b| b.iter(|| ctrl.control_with(black_box(&q), &qd, &qs, &qds, &qdds, false)));
     let desired = |t: f64| plan.eval(t);
-    c.bench_function("closed-loop RK4 step, 1 ms (controller at 4 stages, true forward dynamics)", |b| {
-        b.iter(|| {
-            let (mut q, mut qd) = (q.clone(), qd.clone());
-            rk4_step(&ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q, &mut qd).unwrap()
-        })
-    });
-    let rec = rk4_step(&ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q.clone(), &mut qd.clone()).unwrap();
+    for (integrator, label) in [(Integrator::Rk4, "closed-loop RK4 step, 1 ms (controller at 4 stages, true forward dynamics)"), (Integrator::Midpoint, "closed-loop midpoint step, 1 ms (controller at 2 stages, true forward dynamics)")] {
+        c.bench_function(label, |b| {
+            b.iter(|| {
+                let (mut q, mut qd) = (q.clone(), qd.clone());
+                integrate_step(integrator, &ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q, &mut qd).unwrap()
+            })
+        });
+    }
+    let rec = integrate_step(Integrator::Rk4, &ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q.clone(), &mut qd.clone()).unwrap();
     c.bench_function("monitor check of one state (contact, limits; no obstacles)", |b| b.iter(|| check_state(&model, &sys, &[], black_box(&rec.q), &rec.qd, &rec.qdd, &rec.u)));
 }
 

@@ -67,6 +67,7 @@ fn experiment_is_deterministic_and_shards_merge_into_one_run() {
                 // The simulation's share of the trial's time is recorded.
                 let (sim, wall) = (s["simulation_wall_time"].as_f64().unwrap(), s["wall_time"].as_f64().unwrap());
                 assert!(sim > 0.0 && sim < wall, "simulation {sim} s of {wall} s");
+                assert_eq!(s["simulation"], serde_json::json!({"integrator": "midpoint", "dt": 0.001}));
             }
         }
         // The time split per method adds up to the trials' wall clock.
@@ -107,6 +108,18 @@ fn experiment_resumes_from_what_an_interrupted_run_wrote() {
     assert!(rows.len() == 4 && rows.iter().all(|t| t["wall_time"].as_f64().is_some_and(|w| w > 0.0)), "{rows:?}");
     assert_eq!(std::fs::metadata(&kept).unwrap().modified().unwrap(), stamp, "finished trials are not rerun");
     assert!(lost.join("summary.json").is_file());
+    assert_eq!(results["simulation"], serde_json::json!([{"integrator": "midpoint", "dt": 0.001}]));
+    // Resuming with another integrator would mix simulations: refused, with
+    // the file and both settings named, and nothing rerun.
+    std::fs::remove_file(lost.join("summary.json")).unwrap();
+    let o = experiment(&d, &["--resume", "--integrator", "rk4"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.starts_with("error: --resume: ") && err.contains("summary.json: simulation: midpoint at 1 ms there, rk4 at 1 ms in this run") && err.lines().count() == 1, "{err}");
+    assert!(!lost.join("summary.json").exists());
+    let o = experiment(&d, &["--integrator", "euler"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--integrator: 'euler' must be rk4 or midpoint"));
     let _ = std::fs::remove_dir_all(d);
 }
 

@@ -161,15 +161,28 @@ fn interval_sin_cos_points_contain_true_values() {
     let tally = Tally::new("interval_sin_cos_point");
     run_cases((MIN / 16) as u32 + 8, |r| {
         for _ in 0..16 {
-            let x = match r.gen_range(0..6) {
+            let x = match r.gen_range(0..8) {
                 0 => r.gen_range(-1e-8..1e-8),
                 1 => r.gen_range(-60.0..60.0),
                 2 => std::f64::consts::FRAC_PI_2 * r.gen_range(-20..20) as f64,
+                // Subnormal and tiny arguments (underflow in the float series).
+                3 => f64::from_bits(r.gen_range(0..1u64 << 54)) * if r.gen_bool(0.5) { 1.0 } else { -1.0 },
+                // Odd multiples of π/4: the largest reduced arguments.
+                4 => std::f64::consts::FRAC_PI_4 * (2 * r.gen_range(-20..20) + 1) as f64 + r.gen_range(-1e-9..1e-9),
                 _ => r.gen_range(-7.0..7.0),
             };
             let (s, c) = sin_cos_point(x);
-            let (es, ec) = sin_cos(&Dy::from_f64(x));
-            if !tally.check(fix_in_interval(&es, s) && fix_in_interval(&ec, c)) {
+            let contained = if x.abs() < 1e-20 {
+                // Below the oracle's 2^-320 resolution: sin x lies between x
+                // and the float next to it toward 0 (|x|³/6 is far below an
+                // ulp of x), cos x between 1 and the float below it.
+                let toward_zero = if x > 0.0 { x.next_down() } else if x < 0.0 { x.next_up() } else { 0.0 };
+                s.contains(x) && s.contains(toward_zero) && c.contains(1.0) && c.contains(1f64.next_down())
+            } else {
+                let (es, ec) = sin_cos(&Dy::from_f64(x));
+                fix_in_interval(&es, s) && fix_in_interval(&ec, c)
+            };
+            if !tally.check(contained) {
                 return Err(format!("sin/cos escape at {x:e}: sin {s}, cos {c}"));
             }
             if s.width() > 1e-14 || c.width() > 1e-14 {

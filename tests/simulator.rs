@@ -1,12 +1,13 @@
-//! The closed-loop simulator: RK4 at the default 1 ms step converges (its
-//! error against a 0.25 ms reference is far below the tracking bound it is
-//! checked against), and the stepping executor reproduces `simulate_chain`.
+//! The closed-loop simulator: RK4 and the midpoint rule at the default 1 ms
+//! step converge (their errors against a 0.125 ms RK4 reference are far below
+//! the tracking bounds they are checked against), and the stepping executor
+//! reproduces `simulate_chain`.
 
 use waitr::control::{Gains, RobustController, TrackingBounds};
 use waitr::dynamics::{eigen_bounds_cached, EigenBoundOptions};
 use waitr::model::builtin;
 use waitr::planner::Executor;
-use waitr::sim::{simulate_chain, Simulator};
+use waitr::sim::{simulate_chain, Integrator, Simulator};
 use waitr::trajectory::{DesiredState, Plan, PlanSettings};
 
 fn setup() -> (waitr::model::Model, TrackingBounds) {
@@ -17,7 +18,7 @@ fn setup() -> (waitr::model::Model, TrackingBounds) {
 }
 
 /// Final state of one plan from a start off the plan (so the controller works).
-fn run(model: &waitr::model::Model, tb: TrackingBounds, dt: f64) -> (Vec<f64>, Vec<f64>) {
+fn run(model: &waitr::model::Model, tb: TrackingBounds, dt: f64, integrator: Integrator) -> (Vec<f64>, Vec<f64>) {
     let start = DesiredState { q: vec![0.1, -0.5, 0.2, -1.5, 0.1, 0.5, 0.0], qd: vec![0.05, -0.03, 0.04, 0.02, -0.05, 0.03, 0.02], qdd: vec![0.1; 7] };
     let plan = Plan::new(start.clone(), vec![1.0, -1.0, 0.5, 1.0, -0.5, 1.0, -1.0], &PlanSettings::for_joints(7));
     let p = model.nominal_params(&waitr::spatial::Float);
@@ -25,28 +26,37 @@ fn run(model: &waitr::model::Model, tb: TrackingBounds, dt: f64) -> (Vec<f64>, V
     let mut q0 = start.q.clone();
     q0[1] += 0.5 * tb.eps_p;
     let mut sim = Simulator::new(ctrl, p, q0, dt, Box::new(|_| None));
+    sim.integrator = integrator;
     sim.qd = start.qd.clone();
     sim.execute(&plan, 0.0, 2.0).unwrap();
     (sim.q, sim.qd)
 }
 
 #[test]
-fn simulator_rk4_converges_far_below_the_tracking_bound() {
+fn simulator_integrators_converge_far_below_the_tracking_bound() {
     let (model, tb) = setup();
-    let reference = run(&model, tb, 2.5e-4);
-    let mut errors = Vec::new();
-    for dt in [4e-3, 2e-3, 1e-3] {
-        let (q, qd) = run(&model, tb, dt);
-        let eq = q.iter().zip(&reference.0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        let ev = qd.iter().zip(&reference.1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        eprintln!("dt {dt}: |q − q_ref| {eq:.2e}, |q̇ − q̇_ref| {ev:.2e}");
-        errors.push((eq, ev));
+    let reference = run(&model, tb, 1.25e-4, Integrator::Rk4);
+    for integrator in [Integrator::Rk4, Integrator::Midpoint] {
+        let mut errors = Vec::new();
+        for dt in [4e-3, 2e-3, 1e-3] {
+            let (q, qd) = run(&model, tb, dt, integrator);
+            let eq = q.iter().zip(&reference.0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let ev = qd.iter().zip(&reference.1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            eprintln!("{} dt {dt}: |q − q_ref| {eq:.2e}, |q̇ − q̇_ref| {ev:.2e}", integrator.name());
+            errors.push((eq, ev));
+        }
+        let (eq, ev) = errors[2];
+        // The default step's error is a tiny fraction of the bounds checked against it.
+        assert!(eq < 1e-4 * tb.eps_p && ev < 1e-4 * tb.eps_v, "{integrator:?}, dt = 1 ms: {eq:e}, {ev:e}");
+        // And it shrinks with the step (converging, not merely small).
+        assert!(errors[0].0 > errors[2].0 && errors[0].1 > errors[2].1, "{integrator:?}: {errors:?}");
+        if integrator == Integrator::Midpoint {
+            // Second order: halving the step divides the error by about 4.
+            for w in errors.windows(2) {
+                assert!(w[0].0 > 3.0 * w[1].0 && w[0].1 > 3.0 * w[1].1, "midpoint is not second order: {errors:?}");
+            }
+        }
     }
-    let (eq, ev) = errors[2];
-    // The default step's error is a tiny fraction of the bounds checked against it.
-    assert!(eq < 1e-4 * tb.eps_p && ev < 1e-4 * tb.eps_v, "dt = 1 ms: {eq:e}, {ev:e}");
-    // And it shrinks with the step (converging, not merely small).
-    assert!(errors[0].0 > errors[2].0 && errors[0].1 > errors[2].1, "{errors:?}");
 }
 
 #[test]
@@ -59,6 +69,8 @@ fn simulator_executor_matches_simulate_chain() {
     let mut chain = Vec::new();
     simulate_chain(&RobustController::new(&model, tb), &p, std::slice::from_ref(&plan), settings.t_p, 1e-3, |s| chain.push(s.q.clone())).unwrap();
     let mut sim = Simulator::new(RobustController::new(&model, tb), p, start.q.clone(), 1e-3, Box::new(|_| None));
+    // `simulate_chain` integrates by RK4.
+    sim.integrator = Integrator::Rk4;
     sim.record = true;
     sim.execute(&plan, 0.0, 1.0).unwrap();
     sim.execute(&plan, 1.0, 2.0).unwrap();

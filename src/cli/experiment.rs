@@ -33,6 +33,9 @@ pub struct ExperimentArgs {
     /// Obstacles per world.
     #[arg(long, default_value_t = 10)]
     pub obstacles: usize,
+    /// The simulator's Runge–Kutta method: midpoint (two stages) or rk4.
+    #[arg(long, default_value = "midpoint")]
+    pub integrator: String,
     /// Also write every trial's `trajectory.json` (large).
     #[arg(long)]
     pub trajectories: bool,
@@ -67,6 +70,8 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
         }
         let bounds = TrackingBounds::certified(&model)?;
         let mut trial = TrialOptions { record_trajectory: a.trajectories, ..TrialOptions::default() };
+        trial.integrator = crate::sim::Integrator::parse(&a.integrator, "--integrator")?;
+
         trial.trial.max_iterations = a.max_iterations;
         // Wall-clock limits would make outcomes depend on machine load;
         // iterations have deterministic budgets and their times are reported.

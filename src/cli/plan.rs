@@ -37,6 +37,9 @@ pub struct PlanArgs {
     /// Where the graph planner's roadmap is cached.
     #[arg(long = "graph-cache", default_value = ".waitr-cache/roadmap.json")]
     pub graph_cache: PathBuf,
+    /// The simulator's Runge–Kutta method: midpoint (two stages) or rk4.
+    #[arg(long, default_value = "midpoint")]
+    pub integrator: String,
     #[arg(long)]
     pub json: bool,
 }
@@ -73,6 +76,8 @@ pub fn run(a: &PlanArgs) -> ExitCode {
         };
         let sys = trial_true_system(&model, world.seed, 0);
         let mut opts = TrialOptions { record_trajectory: true, ..TrialOptions::default() };
+        opts.integrator = crate::sim::Integrator::parse(&a.integrator, "--integrator")?;
+
         opts.trial.max_iterations = a.max_iterations;
         opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
         let out = run_one(&model, &bounds, &world, MethodSpec { method, hlp }, 0, graph.as_ref(), &sys, &opts)?;

@@ -6,5 +6,5 @@ mod trial;
 pub mod world;
 
 pub use run::{read_summaries, run_experiment, summarise, trial_seed, write_atomic, write_reports, ExperimentOptions, MethodSummary, Results, TrialRow, RESULTS_FORMAT};
-pub use trial::{run_one, trial_true_system, Hlp, MethodSpec, TimeStats, TrialOptions, TrialOutput, TrialSummary, Violation, SUMMARY_FORMAT};
+pub use trial::{run_one, trial_true_system, Hlp, MethodSpec, SimulationSettings, TimeStats, TrialOptions, TrialOutput, TrialSummary, Violation, SUMMARY_FORMAT};
 pub use world::{random_world, World, WorldSettings, WORLD_FORMAT};

@@ -100,6 +100,11 @@ pub struct Results {
     /// from earlier ones (`--resume`). 0 in files written before it was recorded.
     #[serde(default)]
     pub jobs_run: usize,
+    /// The distinct simulation settings of the trials (one, unless shards or
+    /// resumed runs used different ones); empty in files written before it was
+    /// recorded.
+    #[serde(default)]
+    pub simulation: Vec<super::trial::SimulationSettings>,
 }
 
 pub const RESULTS_FORMAT: &str = "waitr-results/1";
@@ -182,7 +187,14 @@ pub fn summarise(summaries: &[TrialSummary], seed: u64, wall_time: f64, jobs_run
         .iter()
         .map(|s| TrialRow { method: s.method.clone(), trial: s.trial, seed: s.seed, outcome: s.outcome.clone(), violation: s.violation.clone(), iterations: s.iterations, planning_time: s.planning_time, wall_time: s.wall_time, simulation_time: s.simulation_wall_time.unwrap_or(0.0) })
         .collect();
-    Results { format: RESULTS_FORMAT.into(), seed, trials, summary, wall_time, graph, jobs_run }
+    let mut simulation = Vec::new();
+    for s in summaries {
+        let settings = super::trial::SimulationSettings::of(s);
+        if !simulation.contains(&settings) {
+            simulation.push(settings);
+        }
+    }
+    Results { format: RESULTS_FORMAT.into(), seed, trials, summary, wall_time, graph, jobs_run, simulation }
 }
 
 /// Write `results.json`, `table.md` and the plots for `summaries`.
@@ -209,6 +221,14 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
     let graph = if opts.methods.iter().any(|m| m.hlp == Hlp::Gb) { Some(GraphPlanner::load_or_build(model, &opts.graph_cache, &opts.graph)?) } else { None };
     let jobs: Vec<(usize, MethodSpec)> = (0..opts.trials).filter(|t| t % shards == shard).flat_map(|t| opts.methods.iter().map(move |m| (t, *m))).collect();
     let todo: Vec<(usize, MethodSpec)> = jobs.iter().copied().filter(|(t, m)| !(opts.resume && trial_dir(&opts.out, &m.name(), *t).join("summary.json").exists())).collect();
+    if opts.resume && todo.len() < jobs.len() {
+        // A resumed run keeps earlier trials only if they were simulated alike.
+        let wanted = opts.trial.simulation();
+        if let Some(s) = read_summaries(&opts.out)?.iter().find(|s| jobs.iter().any(|(t, m)| *t == s.trial && m.name() == s.method) && super::trial::SimulationSettings::of(s) != wanted) {
+            let path = trial_dir(&opts.out, &s.method, s.trial).join("summary.json");
+            return Err(Error::input(format!("--resume: {}: simulation: {} there, {} in this run", path.display(), super::trial::SimulationSettings::of(s), wanted)));
+        }
+    }
     let done = std::sync::atomic::AtomicUsize::new(jobs.len() - todo.len());
     let total = jobs.len();
     progress(done.load(std::sync::atomic::Ordering::Relaxed), total);

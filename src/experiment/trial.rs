@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::planner::hlp::{GraphPlanner, HighLevelPlanner, StraightLine};
 use crate::planner::{run_trial, Method, Outcome, Planner, PlannerSettings, TrialSettings};
-use crate::sim::{check_state, sample_true_system, Simulator, StepRecord, TrueParameters, TrueSystem};
+use crate::sim::{check_state, sample_true_system, Integrator, Simulator, StepRecord, TrueParameters, TrueSystem};
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
@@ -64,6 +64,8 @@ pub struct TrialOptions {
     pub trial: TrialSettings,
     /// Simulation (and control) step (s).
     pub dt: f64,
+    /// The simulator's Runge–Kutta method.
+    pub integrator: Integrator,
     /// Keep the executed motion (for `trajectory.json`).
     pub record_trajectory: bool,
     /// Planner settings are derived from the model; this overrides the
@@ -73,7 +75,7 @@ pub struct TrialOptions {
 
 impl Default for TrialOptions {
     fn default() -> Self {
-        TrialOptions { trial: TrialSettings::default(), dt: 1e-3, record_trajectory: false, time_limit: None }
+        TrialOptions { trial: TrialSettings::default(), dt: 1e-3, integrator: Integrator::default(), record_trajectory: false, time_limit: None }
     }
 }
 
@@ -137,6 +139,41 @@ pub struct TrialSummary {
     /// summaries written before it was recorded.
     #[serde(default)]
     pub simulation_wall_time: Option<f64>,
+    /// How the true system was integrated; `None` in summaries written before
+    /// it was recorded (those used RK4 at 1 ms).
+    #[serde(default)]
+    pub simulation: Option<SimulationSettings>,
+}
+
+/// The simulator's method and step, as `summary.json` and `results.json` record them.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimulationSettings {
+    pub integrator: Integrator,
+    /// Step (s).
+    pub dt: f64,
+}
+
+impl SimulationSettings {
+    /// What summaries without the field used.
+    pub const LEGACY: SimulationSettings = SimulationSettings { integrator: Integrator::Rk4, dt: 1e-3 };
+
+    /// A summary's settings, [`SimulationSettings::LEGACY`] where it has none.
+    pub fn of(summary: &TrialSummary) -> SimulationSettings {
+        summary.simulation.unwrap_or(Self::LEGACY)
+    }
+}
+
+impl std::fmt::Display for SimulationSettings {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} at {} ms", self.integrator.name(), self.dt * 1e3)
+    }
+}
+
+impl TrialOptions {
+    /// The simulation settings these options run with.
+    pub fn simulation(&self) -> SimulationSettings {
+        SimulationSettings { integrator: self.integrator, dt: self.dt }
+    }
 }
 
 pub const SUMMARY_FORMAT: &str = "waitr-trial/1";
@@ -175,6 +212,7 @@ pub fn run_one(model: &Model, bounds: &TrackingBounds, world: &World, spec: Meth
     let monitor = Box::new(move |s: &StepRecord| check_state(model, sys, &obstacles, &s.q, &s.qd, &s.qdd, &s.u).map(|k| k.name().to_string()));
     let mut sim = Simulator::new(RobustController::new(model, *bounds), sys.params.clone(), world.start.clone(), opts.dt, monitor);
     sim.record = opts.record_trajectory;
+    sim.integrator = opts.integrator;
     let rec = run_trial(&planner, &world.start, &world.goal, hlp.as_mut(), &mut sim, &opts.trial)?;
     let times: Vec<f64> = rec.certificates.iter().map(|c| c.timings.total).collect();
     let summary = TrialSummary {
@@ -202,6 +240,7 @@ pub fn run_one(model: &Model, bounds: &TrackingBounds, world: &World, spec: Meth
         true_parameters: sys.summary(model),
         wall_time: t0.elapsed().as_secs_f64(),
         simulation_wall_time: Some(sim.wall_time),
+        simulation: Some(opts.simulation()),
     };
     Ok(TrialOutput { summary, certificates: rec.certificates, trajectory: std::mem::take(&mut sim.records) })
 }

@@ -1,7 +1,8 @@
 //! Closed-loop simulation of the true system: the robust controller tracking
 //! a chain of plans (each executed for `t_p`, the last one to its end, as
-//! the receding-horizon loop chains them), integrated by classical RK4 with
-//! the controller evaluated at every stage (continuous feedback).
+//! the receding-horizon loop chains them), integrated by an explicit
+//! Runge–Kutta method ([`Integrator`]) with the controller evaluated at every
+//! stage (continuous feedback).
 
 use crate::control::RobustController;
 use crate::dynamics::forward_dynamics;
@@ -33,15 +34,57 @@ pub fn chain_desired(plans: &[Plan], t_p: f64, t: f64) -> (Vec<f64>, Vec<f64>, V
     plans[i].eval(t - i as f64 * t_p)
 }
 
-/// One classical RK4 step of the closed loop from `(q, q̇)` at time `t`,
-/// with the controller evaluated at every stage (continuous feedback) and
-/// its rounding premise checked at the step's start. Returns the record of
-/// the step's start state and advances `q`, `q̇` in place.
+/// The explicit Runge–Kutta method of a simulation step. Both evaluate the
+/// controller at every stage; the step's start is what the monitor sees.
+///
+/// Measured against a 0.125 ms RK4 reference over a 2 s plan started off the
+/// plan (`tests/simulator.rs`): at 1 ms, RK4 is within 4e-13 rad and the
+/// midpoint rule within 1.1e-8 rad and 2.2e-8 rad/s, a millionth of the
+/// tracking bounds `ε_p ≈ 1e-2`, `ε_v ≈ 1e-1` that the simulation checks, at
+/// half of RK4's four controller and dynamics evaluations per step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Classical fourth-order Runge–Kutta: four stages.
+    Rk4,
+    /// Explicit midpoint rule (second order): two stages.
+    #[default]
+    Midpoint,
+}
+
+impl Integrator {
+    /// The name used on the command line and in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "rk4",
+            Integrator::Midpoint => "midpoint",
+        }
+    }
+
+    /// Parses [`Integrator::name`].
+    ///
+    /// # Errors
+    /// `Input` naming the option for any other text.
+    pub fn parse(text: &str, option: &str) -> Result<Integrator> {
+        match text {
+            "rk4" => Ok(Integrator::Rk4),
+            "midpoint" => Ok(Integrator::Midpoint),
+            _ => Err(crate::Error::input(format!("{option}: '{text}' must be rk4 or midpoint"))),
+        }
+    }
+}
+
+/// One step of the closed loop by `method` from `(q, q̇)` at time `t`, with
+/// the controller evaluated at every stage (continuous feedback) and its
+/// rounding premise checked at the step's start. Returns the record of the
+/// step's start state and advances `q`, `q̇` in place.
 ///
 /// # Errors
 /// `Domain` if the mass matrix is not positive definite at some stage, or the
 /// float nominal torque leaves its rounding allowance.
-pub fn rk4_step(
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_step(
+    method: Integrator,
     ctrl: &RobustController<'_>,
     true_params: &[BodyParams<Float>],
     desired: &dyn Fn(f64) -> (Vec<f64>, Vec<f64>, Vec<f64>),
@@ -66,19 +109,29 @@ pub fn rk4_step(
     let add = |x: &[f64], y: &[f64], h: f64| -> Vec<f64> { (0..n).map(|i| x[i] + h * y[i]).collect() };
     let (q2, v2) = (add(q, qd, dt / 2.0), add(qd, &a1, dt / 2.0));
     let (a2, _) = deriv(t + dt / 2.0, &q2, &v2, false)?;
-    let (q3, v3) = (add(q, &v2, dt / 2.0), add(qd, &a2, dt / 2.0));
-    let (a3, _) = deriv(t + dt / 2.0, &q3, &v3, false)?;
-    let (q4, v4) = (add(q, &v3, dt), add(qd, &a3, dt));
-    let (a4, _) = deriv(t + dt, &q4, &v4, false)?;
-    for i in 0..n {
-        q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-        qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+    match method {
+        Integrator::Midpoint => {
+            for i in 0..n {
+                q[i] += dt * v2[i];
+                qd[i] += dt * a2[i];
+            }
+        }
+        Integrator::Rk4 => {
+            let (q3, v3) = (add(q, &v2, dt / 2.0), add(qd, &a2, dt / 2.0));
+            let (a3, _) = deriv(t + dt / 2.0, &q3, &v3, false)?;
+            let (q4, v4) = (add(q, &v3, dt), add(qd, &a3, dt));
+            let (a4, _) = deriv(t + dt, &q4, &v4, false)?;
+            for i in 0..n {
+                q[i] += dt / 6.0 * (qd[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+                qd[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+            }
+        }
     }
     Ok(rec)
 }
 
-/// Simulate from the chain's initial desired state (on the plan) until the
-/// last plan ends; `observe` sees every step.
+/// Simulate by RK4 from the chain's initial desired state (on the plan)
+/// until the last plan ends; `observe` sees every step.
 ///
 /// # Errors
 /// `Domain` if the mass matrix is not positive definite at some state.
@@ -95,7 +148,7 @@ pub fn simulate_chain(
     let desired = |t: f64| chain_desired(plans, t_p, t);
     let steps = (t_end / dt).round() as usize;
     for s in 0..steps {
-        let rec = rk4_step(ctrl, true_params, &desired, s as f64 * dt, dt, &mut q, &mut qd)?;
+        let rec = integrate_step(Integrator::Rk4, ctrl, true_params, &desired, s as f64 * dt, dt, &mut q, &mut qd)?;
         observe(&rec);
     }
     Ok(())

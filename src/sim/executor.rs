@@ -1,10 +1,10 @@
 //! The simulator as the planner's executor: the true system (sampled
 //! parameters) tracks each plan segment under the robust controller, stepped
-//! by RK4 at a fixed rate, and every step's state is checked by a monitor.
+//! by a Runge–Kutta method at a fixed rate, and every step's state is checked by a monitor.
 //! The integration step and the convergence test are in
-//! `tests/simulator.rs` (`simulator_rk4_converges`).
+//! `tests/simulator.rs` (`simulator_integrators_converge_far_below_the_tracking_bound`).
 
-use super::closed_loop::{rk4_step, StepRecord};
+use super::closed_loop::{integrate_step, Integrator, StepRecord};
 use crate::control::RobustController;
 use crate::model::BodyParams;
 use crate::planner::Executor;
@@ -20,6 +20,8 @@ pub struct Simulator<'a, 'm> {
     pub params: Vec<BodyParams<Float>>,
     /// Integration (and control) step (s).
     pub dt: f64,
+    /// The Runge–Kutta method of each step (default: midpoint).
+    pub integrator: Integrator,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     /// Global time (s).
@@ -38,7 +40,7 @@ impl<'a, 'm> Simulator<'a, 'm> {
     /// Starts at rest at `q0` (on the first plan's desired state).
     pub fn new(ctrl: RobustController<'a>, params: Vec<BodyParams<Float>>, q0: Vec<f64>, dt: f64, monitor: Monitor<'m>) -> Self {
         let n = q0.len();
-        Simulator { ctrl, params, dt, q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0, wall_time: 0.0 }
+        Simulator { ctrl, params, dt, integrator: Integrator::default(), q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0, wall_time: 0.0 }
     }
 }
 
@@ -58,7 +60,7 @@ impl Simulator<'_, '_> {
         let eps_p = self.ctrl.bounds.eps_p;
         for s in 0..steps {
             let local = from + s as f64 * self.dt;
-            let rec = match rk4_step(&self.ctrl, &self.params, &desired, local, self.dt, &mut self.q, &mut self.qd) {
+            let rec = match integrate_step(self.integrator, &self.ctrl, &self.params, &desired, local, self.dt, &mut self.q, &mut self.qd) {
                 Ok(r) => r,
                 Err(e) => return Err((format!("simulation: {}", e.message()), self.t)),
             };
