@@ -210,6 +210,66 @@ fn planner_objective_gradient_matches_finite_differences() {
 }
 
 #[test]
+fn planner_hides_only_rows_that_no_k_makes_active() {
+    // The rows left out of the optimiser's view (contact, limits, collision)
+    // are negative at every sampled `k`, vertices of the box included, when
+    // evaluated as the optimiser would; each family hides some rows.
+    use rand::{Rng, SeedableRng};
+    let model = builtin();
+    // The experiment's first world: ten obstacles, some near the arm.
+    let world = waitr::experiment::random_world(&model, waitr::experiment::trial_seed(0, 0), &waitr::experiment::WorldSettings::default()).unwrap();
+    let start = DesiredState { q: world.start.clone(), qd: vec![0.1, -0.1, 0.1, 0.1, -0.1, 0.1, 0.1], qdd: vec![0.1; 7] };
+    let p = planner(&model, Method::Waitr, world.obstacles.clone());
+    let mut problem = p.problem(&start, &world.goal).unwrap();
+    // Row numbers of the hidden rows once every row is watched.
+    let mut hidden = Vec::new();
+    let mut row = 0;
+    for i in 0..problem.contact.len() {
+        if !problem.watched_contact.contains(&i) {
+            hidden.extend([("contact", row), ("contact", row + 1), ("contact", row + 2)]);
+        }
+        row += 3;
+    }
+    for i in 0..problem.limits.len() {
+        if !problem.watched_limits.contains(&i) {
+            hidden.push(("limit", row));
+        }
+        row += 1;
+    }
+    for (g, group) in problem.collision.groups.iter().enumerate() {
+        for i in 0..group.constraints.len() {
+            if !problem.watched_collision[g].contains(&i) {
+                hidden.push(("collision", row));
+            }
+            row += 1;
+        }
+    }
+    let seen = problem.constraint_count();
+    problem.watched_contact = (0..problem.contact.len()).collect();
+    problem.watched_limits = (0..problem.limits.len()).collect();
+    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
+    let m = problem.constraint_count();
+    assert_eq!(m, row);
+    assert_eq!(m - hidden.len(), seen);
+    for family in ["contact", "limit", "collision"] {
+        assert!(hidden.iter().any(|h| h.0 == family), "no hidden {family} row");
+    }
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut checked = 0usize;
+    let mut v = vec![0.0; m];
+    for s in 0..200 {
+        let k: Vec<f64> = (0..7).map(|_| if s % 2 == 0 { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..=1.0) }).collect();
+        problem.eval_constraints(&k, &mut v, None);
+        for &(family, row) in &hidden {
+            assert!(v[row] < 0.0, "hidden {family} row {row} is {} at {k:?}", v[row]);
+            checked += 1;
+        }
+    }
+    eprintln!("hidden rows: {} of {m} ({} collision), {checked} values checked", hidden.len(), hidden.iter().filter(|h| h.0 == "collision").count());
+    assert!(checked >= 200 * hidden.len() && checked > 0);
+}
+
+#[test]
 fn planner_constraint_gradients_match_finite_differences() {
     // Every watched constraint row against central differences, at random k
     // away from kinks (rows whose one-sided slopes disagree are skipped and
@@ -224,6 +284,7 @@ fn planner_constraint_gradients_match_finite_differences() {
     // Every row, including those the optimiser never needs to see here.
     problem.watched_contact = (0..problem.contact.len()).collect();
     problem.watched_limits = (0..problem.limits.len()).collect();
+    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
     let (m, n) = (problem.constraint_count(), 7);
     assert!(!problem.contact.is_empty() && !problem.collision.is_empty(), "the test needs contact and collision rows");
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);

@@ -394,7 +394,17 @@ impl CollisionConstraint {
     /// Rigorous upper bound of `h(k)`: `−max_n (mig(n·(P(k) − c_O)) − d_n)`
     /// rounded up; `< 0` proves the miss (as [`CollisionConstraint::proves_free`]).
     pub fn sound_upper(&self, k: &[f64]) -> f64 {
-        let p: [Interval; 3] = std::array::from_fn(|c| self.occupancy_center[c].eval_interval(k));
+        self.upper_at(std::array::from_fn(|c| self.occupancy_center[c].eval_interval(k)))
+    }
+
+    /// Rigorous upper bound of `h(k)` over every `k ∈ [−1, 1]^n` (the centre
+    /// polynomials' ranges over the box in place of their values).
+    pub fn upper_over_all_k(&self) -> f64 {
+        self.upper_at(std::array::from_fn(|c| self.occupancy_center[c].range()))
+    }
+
+    /// `−max_n (mig(n·(p − c_O)) − d_n)` rounded up, for a centre enclosure `p`.
+    fn upper_at(&self, p: [Interval; 3]) -> f64 {
         let rel: [Interval; 3] = std::array::from_fn(|c| p[c] - Interval::point(self.obstacle_center[c]));
         let best = self.facets().fold(f64::NEG_INFINITY, |m, (n, d)| {
             let dot = Interval::point(n[0]) * rel[0] + Interval::point(n[1]) * rel[1] + Interval::point(n[2]) * rel[2];

@@ -10,7 +10,7 @@
 //! re-evaluates every bound in interval arithmetic at the candidate `k`.
 
 use crate::certificate::{Bound, IntervalBounds};
-use crate::constraints::{CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
+use crate::constraints::{CollisionConstraint, CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
 use super::hlp::wrap_angle;
 use crate::trajectory::{poly3, DesiredState, PlanSettings, A, B, C};
 use rayon::prelude::*;
@@ -63,6 +63,9 @@ pub struct PlanningProblem {
     /// never be active; `certify` still checks all of them).
     pub watched_contact: Vec<usize>,
     pub watched_limits: Vec<usize>,
+    /// Per swept box of `collision`, the indices of its constraints the
+    /// optimiser sees, by the same test.
+    pub watched_collision: Vec<Vec<usize>>,
 }
 
 /// What every block evaluates at one `k`: the powers of `k` and the
@@ -151,13 +154,21 @@ pub fn contact_never_active(c: &ContactConstraint, solver_margin: f64) -> bool {
     v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin
 }
 
+/// Whether a collision constraint's optimiser row (`−10 · max excess`)
+/// stays below `−solver_margin` for every `k`: its rigorous upper bound
+/// over the whole box, scaled as the row is, is below it.
+pub fn collision_never_active(c: &CollisionConstraint, solver_margin: f64) -> bool {
+    10.0 * c.upper_over_all_k() < -solver_margin
+}
+
 impl PlanningProblem {
     /// The problem, with the constraints that cannot become active for any
     /// `k` left out of the optimiser's view.
     pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
         let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
         let watched_limits = (0..limits.len()).filter(|&i| !(limits[i].upper_over_all_k() < -solver_margin)).collect();
-        PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits }
+        let watched_collision = collision.groups.iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
+        PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision }
     }
 
     pub fn dof(&self) -> usize {
@@ -166,7 +177,7 @@ impl PlanningProblem {
 
     /// Number of scalar constraints the optimiser sees.
     pub fn constraint_count(&self) -> usize {
-        3 * self.watched_contact.len() + self.watched_limits.len() + self.collision.len()
+        3 * self.watched_contact.len() + self.watched_limits.len() + self.watched_collision.iter().map(Vec::len).sum::<usize>()
     }
 
     /// Every watched constraint value (tightened by `solver_margin`) and, if
@@ -238,9 +249,9 @@ impl PlanningProblem {
         }
         out.push(Block { kind: BlockKind::Limits, rows: row..row + self.watched_limits.len() });
         row += self.watched_limits.len();
-        for (g, group) in self.collision.groups.iter().enumerate() {
-            out.push(Block { kind: BlockKind::Collision(g), rows: row..row + group.constraints.len() });
-            row += group.constraints.len();
+        for (g, watched) in self.watched_collision.iter().enumerate().filter(|(_, w)| !w.is_empty()) {
+            out.push(Block { kind: BlockKind::Collision(g), rows: row..row + watched.len() });
+            row += watched.len();
         }
         debug_assert_eq!(row, self.constraint_count());
         out
@@ -284,8 +295,8 @@ impl PlanningProblem {
                 }
             }
             BlockKind::Collision(g) => {
-                let group = &self.collision.groups[g];
-                let any = (0..group.constraints.len()).any(&wants);
+                let (group, watched) = (&self.collision.groups[g], &self.watched_collision[g]);
+                let any = (0..watched.len()).any(&wants);
                 // The swept box's centre and its Jacobian, once per box.
                 let p: [f64; 3] = group.centre_at(&at.centres);
                 let (jc, gr) = if any {
@@ -298,7 +309,7 @@ impl PlanningProblem {
                 } else {
                     (None, &mut [][..])
                 };
-                for (r, con) in group.constraints.iter().enumerate() {
+                for (r, con) in watched.iter().map(|&i| &group.constraints[i]).enumerate() {
                     let want = wants(r);
                     if values.is_none() && !want {
                         continue;

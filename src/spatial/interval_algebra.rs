@@ -44,6 +44,19 @@ fn axis_matrices(axis: Vec3) -> (Mat3, IMat3, IMat3) {
     })
 }
 
+const Z_AXIS: Vec3 = [0.0, 0.0, 1.0];
+
+/// Whether `m` has the pattern of a rotation about `z` (`[2][2]` exactly 1,
+/// the rest of the last row and column exactly 0), so that its products with
+/// a vector may skip those exact terms. Any matrix with that pattern may:
+/// the skipped products are exact.
+#[inline]
+fn is_z_rotation(m: &IMat3) -> bool {
+    let m = &m.0;
+    let zero = |x: Interval| x.lo() == 0.0 && x.hi() == 0.0;
+    m[2][2].lo() == 1.0 && m[2][2].hi() == 1.0 && zero(m[0][2]) && zero(m[1][2]) && zero(m[2][0]) && zero(m[2][1])
+}
+
 impl Algebra for Intervals {
     type S = Interval;
     type V = IVec3;
@@ -86,9 +99,17 @@ impl Algebra for Intervals {
         v.0[0].scale(a[0]) + v.0[1].scale(a[1]) + v.0[2].scale(a[2])
     }
     fn m_vec(&self, m: &IMat3, v: &IVec3) -> IVec3 {
+        if is_z_rotation(m) {
+            let (m, v) = (&m.0, &v.0);
+            return IVec3([m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1], v[2]]);
+        }
         m.mul_vec(*v)
     }
     fn mt_vec(&self, m: &IMat3, v: &IVec3) -> IVec3 {
+        if is_z_rotation(m) {
+            let (m, v) = (&m.0, &v.0);
+            return IVec3([m[0][0] * v[0] + m[1][0] * v[1], m[0][1] * v[0] + m[1][1] * v[1], v[2]]);
+        }
         m.t_mul_vec(*v)
     }
     fn const_m_vec(&self, c: &Mat3, v: &IVec3) -> IVec3 {
@@ -99,9 +120,15 @@ impl Algebra for Intervals {
         IVec3([col(0), col(1), col(2)])
     }
     fn rotation(&self, axis: Vec3, q: &Interval, _joint: usize) -> IMat3 {
+        let (s, c) = q.sin_cos();
+        if axis.map(f64::to_bits) == Z_AXIS.map(f64::to_bits) {
+            // Rodrigues' formula about z, term by term: the zeros and the one
+            // are exact, so no arithmetic (and no widening) is needed.
+            let (o, l) = (Interval::ZERO, Interval::ONE);
+            return IMat3([[c, -s, o], [s, c, o], [o, o, l]]);
+        }
         // Rodrigues with K = axis^× (a point matrix); s·K scales by K's floats.
         let (kf, k2, base) = axis_matrices(axis);
-        let (s, c) = q.sin_cos();
         IMat3(std::array::from_fn(|i| std::array::from_fn(|j| base.0[i][j] + s.scale(kf[i][j]) - c * k2.0[i][j])))
     }
     fn s_param(&self, x: Interval) -> Interval {
@@ -136,7 +163,7 @@ mod tests {
         };
         let same = |a: Interval, b: Interval| a.lo().to_bits() == b.lo().to_bits() && a.hi().to_bits() == b.hi().to_bits();
         let alg = Intervals;
-        let mut checked = 0;
+        let (mut checked, mut z_axes) = (0, 0);
         for _ in 0..20_000 {
             let mut interval = || {
                 let (x, y) = (float(), float());
@@ -169,9 +196,27 @@ mod tests {
                 }
             }
             let got = alg.rotation(axis, &s, 0);
-            assert!((0..9).all(|e| same(got.0[e / 3][e % 3], r.0[e / 3][e % 3])));
+            if axis.map(f64::to_bits) == Z_AXIS.map(f64::to_bits) {
+                // About z, term by term: inside the general formula's enclosure.
+                assert!((0..9).all(|e| r.0[e / 3][e % 3].contains_interval(got.0[e / 3][e % 3])), "{got:?} vs {r:?}");
+                z_axes += 1;
+            } else {
+                assert!((0..9).all(|e| same(got.0[e / 3][e % 3], r.0[e / 3][e % 3])));
+            }
+            // The products with a z rotation skip only exact terms: inside
+            // the general products' enclosures.
+            let z = alg.rotation(Z_AXIS, &s, 0);
+            for (fast, general) in [(alg.m_vec(&z, &v), z.mul_vec(v)), (alg.mt_vec(&z, &v), z.t_mul_vec(v))] {
+                assert!((0..3).all(|i| general.0[i].contains_interval(fast.0[i])), "{fast:?} vs {general:?}");
+            }
+            assert!(is_z_rotation(&z));
             checked += 1;
         }
         assert_eq!(checked, 20_000);
+        assert!(z_axes > 0, "no sample drew the z axis");
+        // One entry off the pattern, and the general products are used.
+        let mut near = alg.rotation(Z_AXIS, &Interval::point(0.3), 0);
+        near.0[2][0] = Interval::point(1e-300);
+        assert!(!is_z_rotation(&near));
     }
 }
