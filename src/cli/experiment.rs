@@ -71,7 +71,6 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
         let bounds = TrackingBounds::certified(&model)?;
         let mut trial = TrialOptions { record_trajectory: a.trajectories, ..TrialOptions::default() };
         trial.integrator = crate::sim::Integrator::parse(&a.integrator, "--integrator")?;
-
         trial.trial.max_iterations = a.max_iterations;
         // Wall-clock limits would make outcomes depend on machine load;
         // iterations have deterministic budgets and their times are reported.

@@ -77,7 +77,6 @@ pub fn run(a: &PlanArgs) -> ExitCode {
         let sys = trial_true_system(&model, world.seed, 0);
         let mut opts = TrialOptions { record_trajectory: true, ..TrialOptions::default() };
         opts.integrator = crate::sim::Integrator::parse(&a.integrator, "--integrator")?;
-
         opts.trial.max_iterations = a.max_iterations;
         opts.time_limit = a.time_limit.map(std::time::Duration::from_secs_f64);
         let out = run_one(&model, &bounds, &world, MethodSpec { method, hlp }, 0, graph.as_ref(), &sys, &opts)?;
