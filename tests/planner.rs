@@ -209,12 +209,18 @@ fn planner_objective_gradient_matches_finite_differences() {
     assert!(c < 1.0, "wrapped cost {c}");
 }
 
+/// Shows the optimiser every row, including those no `k` can make active.
+fn watch_every_row(problem: &mut waitr::planner::PlanningProblem) {
+    problem.watched_contact = (0..problem.contact.len()).collect();
+    problem.watched_limits = (0..problem.limits.len()).collect();
+    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
+}
+
 #[test]
 fn planner_hides_only_rows_that_no_k_makes_active() {
     // The rows left out of the optimiser's view (contact, limits, collision)
     // are negative at every sampled `k`, vertices of the box included, when
     // evaluated as the optimiser would; each family hides some rows.
-    use rand::{Rng, SeedableRng};
     let model = builtin();
     // The experiment's first world: ten obstacles, some near the arm.
     let world = waitr::experiment::random_world(&model, waitr::experiment::trial_seed(0, 0), &waitr::experiment::WorldSettings::default()).unwrap();
@@ -245,16 +251,14 @@ fn planner_hides_only_rows_that_no_k_makes_active() {
         }
     }
     let seen = problem.constraint_count();
-    problem.watched_contact = (0..problem.contact.len()).collect();
-    problem.watched_limits = (0..problem.limits.len()).collect();
-    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
+    watch_every_row(&mut problem);
     let m = problem.constraint_count();
     assert_eq!(m, row);
     assert_eq!(m - hidden.len(), seen);
     for family in ["contact", "limit", "collision"] {
         assert!(hidden.iter().any(|h| h.0 == family), "no hidden {family} row");
     }
-    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut r = common::rng(11);
     let mut checked = 0usize;
     let mut v = vec![0.0; m];
     for s in 0..200 {
@@ -274,7 +278,6 @@ fn planner_constraint_gradients_match_finite_differences() {
     // Every watched constraint row against central differences, at random k
     // away from kinks (rows whose one-sided slopes disagree are skipped and
     // counted; most rows are smooth at a random point).
-    use rand::{Rng, SeedableRng};
     let model = builtin();
     let start = DesiredState { q: level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), qd: vec![0.05, -0.04, 0.03, 0.05, -0.02, 0.01, 0.02], qdd: vec![0.02; 7] };
     let tray = frame_poses(&model, &start.q).last().unwrap().p;
@@ -282,12 +285,10 @@ fn planner_constraint_gradients_match_finite_differences() {
     let p = planner(&model, Method::Waitr, ob);
     let mut problem = p.problem(&start, &start.q).unwrap();
     // Every row, including those the optimiser never needs to see here.
-    problem.watched_contact = (0..problem.contact.len()).collect();
-    problem.watched_limits = (0..problem.limits.len()).collect();
-    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
+    watch_every_row(&mut problem);
     let (m, n) = (problem.constraint_count(), 7);
     assert!(!problem.contact.is_empty() && !problem.collision.is_empty(), "the test needs contact and collision rows");
-    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut r = common::rng(5);
     let (mut checked, mut kinks) = (0usize, 0usize);
     for _ in 0..5 {
         let k: Vec<f64> = (0..n).map(|_| r.gen_range(-0.9..0.9)).collect();
