@@ -375,13 +375,24 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
     let ctrl = RobustController::new(&model, tb);
     let mut checked = 0usize;
     let mut r = rng(909);
-    for ro in 0..4 {
+    for ro in 0..6 {
         let start = start_state(&mut r);
         let mut s = settings(&model, 16);
         s.input = true;
-        // Both input enclosures: the PZ-RNEA and the interval RNEA over the box.
-        s.input_by_intervals = ro >= 2;
+        // Both input enclosures: the PZ-RNEA (per interval, per group of 4,
+        // per uneven groups of 3) and the interval RNEA over the box (alone,
+        // and with every interval falling back to the grouped PZ-RNEA).
+        s.input_by_intervals = ro >= 3;
+        s.input_split = [1, 4, 3, 4, 4, 4][ro];
+        if ro == 5 {
+            s.input_pz_above = 0.0;
+        }
         let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+        // The PZ-RNEA's inputs depend on k; the interval RNEA's are constants.
+        let pz_inputs = reach.intervals.iter().filter(|iv| iv.input.as_ref().unwrap().iter().all(|p| p.len() > 0)).count();
+        if ro < 3 || ro == 5 {
+            assert_eq!(pz_inputs, s.plan.n_t, "rollout {ro}");
+        }
         let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
         let plan = Plan::new(start.clone(), k.clone(), &s.plan);
         let limits: Vec<_> = reach.intervals.iter().map(|iv| limit_constraints(&model, iv)).collect();
@@ -420,8 +431,8 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
         })
         .unwrap();
     }
-    eprintln!("limit components: {checked} checks on 4 rollouts (2 per input enclosure)");
-    assert!(checked > 3 * 900 * 7 * 2, "checked only {checked}");
+    eprintln!("limit components: {checked} checks on 6 rollouts");
+    assert!(checked > 5 * 900 * 7 * 2, "checked only {checked}");
 }
 
 #[test]

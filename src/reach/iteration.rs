@@ -20,8 +20,10 @@
 //!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
 //!   interval RNEA over the interval's box of `(q, q̇, q̇_a, q̈_a)`, which
 //!   encloses the same set for all `k` at once, falling back to the PZ-RNEA
-//!   when the interval bound comes within 10 % of a limit; the applied input lies
-//!   within `input_radius` of it on every joint.
+//!   when the interval bound comes close to a limit (`input_pz_above`); the
+//!   PZ-RNEA is computed per group of `input_split` intervals and restricted
+//!   in time to each, like the wrench; the applied input lies within
+//!   `input_radius` of it on every joint.
 //!
 //! Proof: `proofs/reach_wrench.md`.
 
@@ -66,6 +68,18 @@ pub struct ReachSettings {
     /// state box (for all `k` at once: no `k` dependence, much cheaper)
     /// instead of the PZ-RNEA.
     pub input_by_intervals: bool,
+    /// With `input_by_intervals`: the PZ-RNEA replaces the interval bound in
+    /// an interval where, on some joint, the interval bound plus
+    /// `input_radius` exceeds this fraction of the torque limit. Below it,
+    /// that joint's torque row is below its limit for every `k`: a tighter
+    /// row could admit no more plans, so only a fraction close to 1 (but
+    /// leaving more room than the planner's `solver_margin`) is worth it.
+    pub input_pz_above: f64,
+    /// Where the PZ-RNEA of the nominal input is needed, it is computed once
+    /// per group of this many consecutive intervals, over their union, and
+    /// restricted in time to each interval that needs it (as the wrench is
+    /// by `wrench_split`); 1 computes it per interval.
+    pub input_split: usize,
     /// Also compute the forward occupancy of every collision box, keeping at
     /// most this many generators per box (0: skip).
     pub occupancy_generators: usize,
@@ -92,6 +106,14 @@ impl ReachSettings {
             input: true,
             input_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 48, ..ReduceOptions::default() },
             input_by_intervals: true,
+            // 0.99 against 0.9: in the straight-line planner's stuck trials
+            // the arm holds poses near a torque limit, and the PZ-RNEA of
+            // every interval between 0.9 and 0.99 took more time than the
+            // wrench sets (reports/bench/reach.md).
+            input_pz_above: 0.99,
+            // 4 against 1, in the stuck trials' poses: 0.35 of the time, the
+            // torque enclosures 2-3 % wider (reports/bench/reach.md).
+            input_split: 4,
             occupancy_generators: 12,
             // Cap 64 would save about 45 % of the occupancy's time but add
             // about 1.4 mm of generators per swept box, summed over the axes
@@ -184,11 +206,25 @@ struct States {
     accel_dev: f64,
 }
 
+/// `(ε_p, ε_v, K_r)`, with the errors zero when tracking is off.
+fn tracking_gains(s: &ReachSettings, b: &TrackingBounds) -> (f64, f64, f64) {
+    if s.tracking {
+        (b.eps_p, b.eps_v, b.gains.k_r)
+    } else {
+        (0.0, 0.0, b.gains.k_r)
+    }
+}
+
+/// Lemma 7's `q = q_d ⊕ ε_p x_ep` and `q̇ = q̇_d ⊕ ε_v x_ev`.
+fn with_tracking_error(enc: &TrajectoryEnclosure, ep: f64, ev: f64) -> (Vec<Pz<1>>, Vec<Pz<1>>) {
+    let q = enc.q.iter().enumerate().map(|(j, p)| p.add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect();
+    let qd = enc.qd.iter().enumerate().map(|(j, p)| p.add(&Pz::scalar_linear(0.0, ev, IndetId::tracking_vel(j)))).collect();
+    (q, qd)
+}
+
 fn states(model: &Model, enc: &TrajectoryEnclosure, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound) -> States {
-    let n = model.dof();
-    let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
-    let q: Vec<Pz<1>> = (0..n).map(|j| enc.q[j].add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect();
-    let qd: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&Pz::scalar_linear(0.0, ev, IndetId::tracking_vel(j)))).collect();
+    let (ep, ev, kr) = tracking_gains(s, b);
+    let (q, qd) = with_tracking_error(enc, ep, ev);
     // Boxes of the states for the mismatch and Coriolis bounds.
     let qb: Vec<Interval> = q.iter().map(hull).collect();
     let qdb: Vec<Interval> = qd.iter().map(hull).collect();
@@ -244,12 +280,11 @@ fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Trac
 
 /// Compute one interval's sets (`grouped`: its contact wrench and the
 /// acceleration bound it was computed with, when computed for a group of
-/// intervals beforehand).
+/// intervals beforehand). Also says whether its input needs the PZ-RNEA,
+/// which [`fill_pz_inputs`] then supplies.
 #[allow(clippy::too_many_arguments)]
-fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> IntervalReach {
-    let n = model.dof();
+fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> (IntervalReach, bool) {
     let enc = enclose_interval(start, &s.plan, i);
-    let (ep, ev, kr) = if s.tracking { (b.eps_p, b.eps_v, b.gains.k_r) } else { (0.0, 0.0, b.gains.k_r) };
     let st = states(model, &enc, s, b, mismatch);
     let alg = set_algebra(s);
     // Among obstacles, only the boxes that interval kinematics over the
@@ -281,29 +316,22 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     // rounding of λ r/‖r‖ as well.
     let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
     let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
-    let pz_input = || -> Vec<Pz<1>> {
-        // e = q_d − q = −ε_p x_ep and ė = −ε_v x_ev: the same indeterminates,
-        // with the sign that keeps them correlated with q and q̇.
-        let qd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&product_term(-kr, ep, IndetId::tracking_pos(j)))).collect();
-        let qdd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&product_term(-kr, ev, IndetId::tracking_vel(j)))).collect();
-        let alg_in = Pzs { reduce: Some(s.input_reduce), ..alg };
-        let nominal = model.nominal_params(&alg_in);
-        rnea(&alg_in, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau
-    };
-    let input = match (s.input, s.input_by_intervals) {
-        (false, _) => None,
-        (true, false) => Some(pz_input()),
+    // The PZ-RNEA input, where needed, comes per group afterwards
+    // (`input_split`); `None` here marks the need.
+    let (input, input_pz_needed) = match (s.input, s.input_by_intervals) {
+        (false, _) => (None, false),
+        (true, false) => (None, true),
         (true, true) => {
             // τ_nom over the box of (q, q̇, q̇_a, q̈_a): one interval RNEA. If
-            // it comes within 10 % of a torque limit, the tighter PZ-RNEA
-            // (correlated with k and the tracking errors) is used instead.
+            // it comes within `input_pz_above` of a torque limit, the tighter
+            // PZ-RNEA (correlated with k and the tracking errors) is used instead.
             let nominal = model.nominal_params(&crate::spatial::Intervals);
             let tau = rnea(&crate::spatial::Intervals, model, &nominal, &RneaInput { q: &qb, qd: &qdb, qd_aux: Some(&qdab), qdd: &qddab, gravity: true }).tau;
-            let near_limit = tau.iter().zip(&model.joints).any(|(iv, j)| add_up(iv.mag(), input_radius) > 0.9 * j.torque_limit);
+            let near_limit = tau.iter().zip(&model.joints).any(|(iv, j)| add_up(iv.mag(), input_radius) > s.input_pz_above * j.torque_limit);
             if near_limit {
-                Some(pz_input())
+                (None, true)
             } else {
-                Some(tau.iter().map(|iv| Pz::from_terms([iv.mid()], &[], [iv.rad()]).expect("finite torque bounds")).collect())
+                (Some(tau.iter().map(|iv| Pz::from_terms([iv.mid()], &[], [iv.rad()]).expect("finite torque bounds")).collect()), false)
             }
         }
     };
@@ -312,7 +340,53 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     } else {
         Vec::new()
     };
-    IntervalReach { index: i, t: enc.t, wrench, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }
+    (IntervalReach { index: i, t: enc.t, wrench, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }, input_pz_needed)
+}
+
+/// The nominal input by the passivity PZ-RNEA over intervals `first..end`
+/// at once, restricted in time to each interval of `members` (a subset).
+fn group_input(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, first: usize, end: usize, members: &[usize]) -> Vec<Vec<Pz<1>>> {
+    let n = model.dof();
+    let enc = enclose_span(start, &s.plan, first, end);
+    let (ep, ev, kr) = tracking_gains(s, b);
+    let (q, qd) = with_tracking_error(&enc, ep, ev);
+    // e = q_d − q = −ε_p x_ep and ė = −ε_v x_ev: the same indeterminates,
+    // with the sign that keeps them correlated with q and q̇.
+    let qd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qd[j].add(&product_term(-kr, ep, IndetId::tracking_pos(j)))).collect();
+    let qdd_a: Vec<Pz<1>> = (0..n).map(|j| enc.qdd[j].add(&product_term(-kr, ev, IndetId::tracking_vel(j)))).collect();
+    let alg_in = Pzs { reduce: Some(s.input_reduce), ..set_algebra(s) };
+    let nominal = model.nominal_params(&alg_in);
+    let tau = rnea(&alg_in, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau;
+    if end - first == 1 {
+        // One interval: its own enclosure, nothing to restrict.
+        return members.iter().map(|_| tau.clone()).collect();
+    }
+    let t = IndetId::time(first);
+    members
+        .iter()
+        .map(|&j| {
+            let (lo, hi) = member_range(&s.plan, first, end, j);
+            tau.iter().map(|p| p.restrict(t, lo, hi).expect("a sub-range of [-1, 1]")).collect()
+        })
+        .collect()
+}
+
+/// Fill in the PZ-RNEA input of every interval that needs it, per group of
+/// `input_split` intervals (in parallel over groups).
+fn fill_pz_inputs(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, intervals: &mut [IntervalReach], needed: &[bool]) {
+    let split = s.input_split.max(1);
+    let n_t = intervals.len();
+    let groups: Vec<(usize, usize, Vec<usize>)> = (0..n_t.div_ceil(split))
+        .map(|g| (g * split, ((g + 1) * split).min(n_t)))
+        .map(|(first, end)| (first, end, (first..end).filter(|&i| needed[i]).collect::<Vec<usize>>()))
+        .filter(|(_, _, m)| !m.is_empty())
+        .collect();
+    let inputs: Vec<Vec<Vec<Pz<1>>>> = groups.par_iter().map(|(first, end, members)| group_input(model, start, s, b, *first, *end, members)).collect();
+    for ((_, _, members), parts) in groups.iter().zip(inputs) {
+        for (&i, tau) in members.iter().zip(parts) {
+            intervals[i].input = Some(tau);
+        }
+    }
 }
 
 /// The reachable sets of one planning iteration from the desired state `start`.
@@ -400,6 +474,7 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
     } else {
         (0..n_t).map(|_| None).collect()
     };
-    let intervals: Vec<IntervalReach> = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).collect();
+    let (mut intervals, needed): (Vec<IntervalReach>, Vec<bool>) = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).unzip();
+    fill_pz_inputs(model, start, settings, bounds, &mut intervals, &needed);
     Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
 }
