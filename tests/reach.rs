@@ -389,7 +389,7 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
         }
         let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
         // The PZ-RNEA's inputs depend on k; the interval RNEA's are constants.
-        let pz_inputs = reach.intervals.iter().filter(|iv| iv.input.as_ref().unwrap().iter().all(|p| p.len() > 0)).count();
+        let pz_inputs = reach.intervals.iter().filter(|iv| iv.input.as_ref().unwrap().iter().all(|p| !p.is_empty())).count();
         if ro < 3 || ro == 5 {
             assert_eq!(pz_inputs, s.plan.n_t, "rollout {ro}");
         }
