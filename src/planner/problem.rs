@@ -154,11 +154,15 @@ pub fn contact_never_active(c: &ContactConstraint, solver_margin: f64) -> bool {
     v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin
 }
 
-/// Whether a collision constraint's optimiser row (`−10 · max excess`)
-/// stays below `−solver_margin` for every `k`: its rigorous upper bound
-/// over the whole box, scaled as the row is, is below it.
+/// Collision rows are in metres, scaled so a centimetre counts like a tenth
+/// of a radian: the optimiser's row is `−COLLISION_ROW_SCALE · max excess`.
+const COLLISION_ROW_SCALE: f64 = 10.0;
+
+/// Whether a collision constraint's optimiser row stays below
+/// `−solver_margin` for every `k`: its rigorous upper bound over the whole
+/// box, scaled as the row is, is below it.
 pub fn collision_never_active(c: &CollisionConstraint, solver_margin: f64) -> bool {
-    10.0 * c.upper_over_all_k() < -solver_margin
+    COLLISION_ROW_SCALE * c.upper_over_all_k() < -solver_margin
 }
 
 impl PlanningProblem {
@@ -316,13 +320,12 @@ impl PlanningProblem {
                     }
                     let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
                     let (best, dir) = con.active_facet(&rel);
-                    // Metres: scaled ×10 so a centimetre counts like a tenth of a radian.
                     if let Some(vals) = values.as_deref_mut() {
-                        vals[r] = -10.0 * best + m;
+                        vals[r] = -COLLISION_ROW_SCALE * best + m;
                     }
                     if let Some(jc) = jc.filter(|_| want) {
                         for (j, out) in gr.iter_mut().enumerate() {
-                            *out = -10.0 * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
+                            *out = -COLLISION_ROW_SCALE * (dir[0] * jc[0][j] + dir[1] * jc[1][j] + dir[2] * jc[2][j]);
                         }
                         on_grad(r, gr);
                     }

@@ -358,8 +358,8 @@ fn group_input(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Track
     let nominal = model.nominal_params(&alg_in);
     let tau = rnea(&alg_in, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true }).tau;
     if end - first == 1 {
-        // One interval: its own enclosure, nothing to restrict.
-        return members.iter().map(|_| tau.clone()).collect();
+        // One interval (its only member): its own enclosure, nothing to restrict.
+        return vec![tau];
     }
     let t = IndetId::time(first);
     members
