@@ -274,6 +274,39 @@ fn planner_hides_only_rows_that_no_k_makes_active() {
 }
 
 #[test]
+fn planner_watches_a_limit_row_the_optimiser_reads_as_violated() {
+    // A torque row reads `0.1 · excess + margin` to the optimiser. One whose
+    // bound over every `k` is −5 · margin N·m reads +0.5 · margin: below its
+    // limit, yet violated as the optimiser sees it, so it must stay in view.
+    // At −20 · margin it reads −margin everywhere and may be hidden.
+    use waitr::constraints::{Component, KPoly, LimitKind};
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let problem = planner(&model, Method::Armour, vec![]).problem(&DesiredState::at_rest(start.clone()), &start).unwrap();
+    let m = problem.solver_margin;
+    let i = problem.limits.iter().position(|l| l.kind == LimitKind::Torque).expect("a torque row");
+    let k = vec![0.3; 7];
+    let mut checked = 0;
+    for (excess, seen) in [(-5.0 * m, true), (-20.0 * m, false)] {
+        let mut limits = problem.limits.clone();
+        // `|0| + excess`: a torque that is exactly zero, with its limit at `−excess`.
+        limits[i].comp = Component { poly: KPoly::constant(0.0), radius: 0.0 };
+        limits[i].offset = excess;
+        assert!(limits[i].upper_over_all_k() < -m, "the row is below its limit by more than the margin");
+        let moved = PlanningProblem::new(problem.objective.clone(), vec![], limits, problem.collision.clone(), m);
+        let row = moved.watched_limits.iter().position(|&w| w == i);
+        assert_eq!(row.is_some(), seen, "excess {excess} N·m");
+        if let Some(row) = row {
+            let mut v = vec![0.0; moved.constraint_count()];
+            moved.eval_constraints(&k, &mut v, None);
+            assert!(v[row] > 0.0, "the optimiser reads {} for the row", v[row]);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 1);
+}
+
+#[test]
 fn planner_constraint_gradients_match_finite_differences() {
     // Every watched constraint row against central differences, at random k
     // away from kinks (rows whose one-sided slopes disagree are skipped and

@@ -154,6 +154,13 @@ pub fn contact_never_active(c: &ContactConstraint, solver_margin: f64) -> bool {
     v.sep < -solver_margin && v.slip < -solver_margin && v.tip < -solver_margin
 }
 
+/// Whether a limit constraint's optimiser row (`limit_scale · value +
+/// solver_margin`) stays below zero for every `k`: its rigorous upper bound
+/// over the whole box, scaled as the row is, is below `−solver_margin`.
+pub fn limit_never_active(l: &LimitConstraint, solver_margin: f64) -> bool {
+    limit_scale(l.kind) * l.upper_over_all_k() < -solver_margin
+}
+
 /// Collision rows are in metres, scaled so a centimetre counts like a tenth
 /// of a radian: the optimiser's row is `−COLLISION_ROW_SCALE · max excess`.
 const COLLISION_ROW_SCALE: f64 = 10.0;
@@ -170,7 +177,7 @@ impl PlanningProblem {
     /// `k` left out of the optimiser's view.
     pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
         let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
-        let watched_limits = (0..limits.len()).filter(|&i| !(limits[i].upper_over_all_k() < -solver_margin)).collect();
+        let watched_limits = (0..limits.len()).filter(|&i| !limit_never_active(&limits[i], solver_margin)).collect();
         let watched_collision = collision.groups.iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
         PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision }
     }
