@@ -81,16 +81,19 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
     let tb = TrackingBounds::new(Gains::default(), eig.sigma_m, eig.sigma_max).unwrap();
     let points = Tally::new("occupancy");
     let frees = Tally::new("collision_free");
+    let frees_for_all_k = Tally::new("collision_free_for_all_k");
     let mut r = rng(61);
-    let mut free_claims = 0;
+    let (mut free_claims, mut near_for_all_k) = (0, 0);
     for _ in 0..3 {
         let start = random_moving_start(&mut r);
         let reach = swept_sets(&model, &tb, &start, 16);
         let s = &reach.settings;
         // Obstacles scattered around the arm's reach.
-        let obstacles: Vec<BoxObstacle> = (0..12)
+        let mut obstacles: Vec<BoxObstacle> = (0..12)
             .map(|_| BoxObstacle::axis_aligned([r.gen_range(-0.8..0.8), r.gen_range(-0.8..0.8), r.gen_range(0.0..1.3)], [r.gen_range(0.01..0.15), r.gen_range(0.01..0.15), r.gen_range(0.01..0.15)]))
             .collect();
+        // And some on the boxes' paths, so that claims near the arm are tested.
+        obstacles.extend(obstacles_on_and_around(&model, &reach, &tb, &mut r));
         let cons: Vec<Vec<CollisionConstraint>> = reach.intervals.iter().map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().map(move |ob| CollisionConstraint::new(o, ob))).collect()).collect();
         for _ in 0..200 {
             let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.25) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
@@ -131,7 +134,11 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
                 }
             }
             for (ci, con) in cons[i].iter().enumerate() {
-                if con.proves_free(&k) {
+                // The bound over every `k` (which hides rows from the
+                // optimiser): where it says free, the true box misses the
+                // obstacle at this `k` too.
+                let free_for_all = con.upper_over_all_k() < 0.0;
+                if free_for_all || con.proves_free(&k) {
                     free_claims += 1;
                     let b = &model.collision_boxes[ci / obstacles.len()];
                     let (_, p, rot) = ps.iter().find(|(n, _, _)| *n == con.link).unwrap();
@@ -140,14 +147,64 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
                     let ga: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|rr| rot[rr][c] * b.half_extents[c]));
                     let ob = obstacles.iter().find(|o| o.center == con.obstacle_center).unwrap();
                     let gb: [Vec3; 3] = ob.generators().try_into().unwrap();
-                    assert!(frees.check(!boxes_intersect(&ca, &ga, &ob.center, &gb)), "{} said free but intersects an obstacle", con.link);
+                    let misses = !boxes_intersect(&ca, &ga, &ob.center, &gb);
+                    if con.proves_free(&k) {
+                        assert!(frees.check(misses), "{} said free but intersects an obstacle", con.link);
+                    }
+                    if free_for_all {
+                        assert!(frees_for_all_k.check(misses), "{} said free for every k but intersects an obstacle", con.link);
+                        let gap: f64 = (0..3).map(|c| (ca[c] - ob.center[c]).powi(2)).sum::<f64>().sqrt();
+                        near_for_all_k += usize::from(gap < 0.15);
+                    }
                 }
             }
         }
     }
     points.finish(10_000);
     frees.finish(10_000);
-    assert!(free_claims > 0);
+    frees_for_all_k.finish(5_000);
+    eprintln!("{near_for_all_k} claims free for every k with the obstacle's centre within 0.15 m of the box's");
+    assert!(free_claims > 0 && near_for_all_k > 100);
+}
+
+#[test]
+fn collision_bounds_never_clear_an_obstacle_that_some_plan_touches() {
+    // An obstacle placed on a point of a collision box at a sampled plan
+    // `k*` (a vertex of the box half the time), time and tracking error:
+    // the constraint's bound at `k*` and its bound over every `k` (which
+    // hides rows from the optimiser) must both stay `≥ 0`.
+    let model = builtin();
+    let tb = builtin_bounds();
+    let at_k = Tally::new("collision_bound_at_touching_k");
+    let over_all = Tally::new("collision_bound_over_all_k_touching");
+    let mut r = rng(67);
+    for _ in 0..4 {
+        let start = random_moving_start(&mut r);
+        let reach = swept_sets(&model, &tb, &start, 16);
+        let s = &reach.settings;
+        for _ in 0..300 {
+            let vertex = r.gen_bool(0.5);
+            let k: Vec<f64> = (0..7).map(|_| if vertex { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
+            let i = r.gen_range(0..s.plan.n_t);
+            let iv = &reach.intervals[i];
+            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
+            let (qd_, _, _) = Plan::new(start.clone(), k.clone(), &s.plan).eval(t);
+            let e = ball(&mut r, 7, tb.eps_p, false);
+            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let oi = r.gen_range(0..model.collision_boxes.len());
+            let (b, occ) = (&model.collision_boxes[oi], &iv.occupancy[oi]);
+            let (_, p, rot) = poses(&model, &q).into_iter().find(|(n, _, _)| *n == occ.link).unwrap();
+            let y: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.5) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) });
+            let local: Vec3 = std::array::from_fn(|c| b.center[c] + b.half_extents[c] * y[c]);
+            let w = mat_vec(&rot, &local);
+            let ob = BoxObstacle::axis_aligned(std::array::from_fn(|c| p[c] + w[c]), [r.gen_range(0.002..0.02); 3]);
+            let con = CollisionConstraint::new(occ, &ob);
+            assert!(at_k.check(con.sound_upper(&k) >= 0.0 && !con.proves_free(&k)), "{} cleared at the k that touches the obstacle", occ.link);
+            assert!(over_all.check(con.upper_over_all_k() >= 0.0), "{} cleared for every k, yet k = {k:?} touches the obstacle", occ.link);
+        }
+    }
+    at_k.finish(1_000);
+    over_all.finish(1_000);
 }
 
 #[test]
