@@ -83,7 +83,7 @@ pub struct VerifyOptions {
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { max_depth: 6, time_depth: 0, state_depth: 12, max_cells: 8_000, mean_value: true, balls: true }
+        VerifyOptions { max_depth: 16, time_depth: 0, state_depth: 16, max_cells: 8_000, mean_value: true, balls: true }
     }
 }
 

@@ -17,13 +17,13 @@ pub struct VerifyArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Deepest time bisection per interval.
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = VerifyOptions::default().max_depth)]
     pub max_depth: u32,
     /// Bisections of the tracking-error box per interval.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = VerifyOptions::default().state_depth)]
     pub state_depth: u32,
     /// Interval cells evaluated per certificate before refinement stops.
-    #[arg(long, default_value_t = 8000)]
+    #[arg(long, default_value_t = VerifyOptions::default().max_cells)]
     pub max_cells: usize,
     #[arg(long)]
     pub json: bool,
@@ -110,8 +110,22 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
     let verifier = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_depth: a.max_depth, state_depth: a.state_depth, max_cells: a.max_cells, ..VerifyOptions::default() });
     let (mut total, mut sums) = (0usize, (0usize, 0usize, 0usize));
     let mut file_values = Vec::new();
+    // A whole experiment takes most of an hour: progress on stderr (drawn
+    // only on a terminal), advanced file by file.
+    let bar = tree.then(|| {
+        let b = indicatif::ProgressBar::new(parsed.iter().map(|(_, c)| c.len() as u64).sum());
+        b.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} certificates (eta {eta})").expect("template").progress_chars("=> "));
+        b
+    });
+    let say = |line: String| match &bar {
+        Some(b) => b.suspend(|| println!("{line}")),
+        None => println!("{line}"),
+    };
     for (name, certs) in &parsed {
         let reports = verifier.verify_all(certs);
+        if let Some(b) = &bar {
+            b.inc(certs.len() as u64);
+        }
         let (proved, refuted, unknown) = counts(&reports);
         total += reports.len();
         sums = (sums.0 + proved, sums.1 + refuted, sums.2 + unknown);
@@ -122,12 +136,15 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
             for r in &reports {
                 match r.failure() {
                     None if tree => {}
-                    None => println!("{}: {} ({:.3} s)", r.iteration, r.verdict, r.seconds),
-                    Some(why) => println!("{}{}: {} — {why} ({:.3} s)", if tree { "  " } else { "" }, r.iteration, r.verdict, r.seconds),
+                    None => say(format!("{}: {} ({:.3} s)", r.iteration, r.verdict, r.seconds)),
+                    Some(why) => say(format!("{}{}: {} — {why} ({:.3} s)", if tree { "  " } else { "" }, r.iteration, r.verdict, r.seconds)),
                 }
             }
-            println!("{name}: {} certificates: {proved} proved, {refuted} refuted, {unknown} unknown", reports.len());
+            say(format!("{name}: {} certificates: {proved} proved, {refuted} refuted, {unknown} unknown", reports.len()));
         }
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
     }
     let (proved, refuted, unknown) = sums;
     if a.json {
