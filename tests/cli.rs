@@ -176,6 +176,25 @@ fn cli_reach_bad_input_exits_2() {
 }
 
 #[test]
+fn cli_a_urdf_without_armature_is_bad_input_that_names_the_remedy() {
+    // The WAITR simulation model's URDF has no armature: its smallest mass
+    // matrix eigenvalue (about 3.5e-4, the wrist) cannot be bounded away
+    // from zero, and the controller's tracking bound needs such a bound.
+    // A copy, so that the eigenvalue cache is written beside it, not in tests/data.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/models/waitr_sim.urdf")).unwrap();
+    let urdf = tmp("no_armature.urdf", &text);
+    let q = "0,0.3,0,1.2,0,0.9,0";
+    for args in [vec!["certify-model", "--model", &urdf], vec!["reach", "--model", &urdf, "--q0", q, "--qd0", Z7, "--qdd0", Z7, "--k", Z7]] {
+        expect_bad_input(&args, &["no_armature.urdf", "eigenvalues", "--armature"]);
+    }
+    // With the armature given, the bound is the smallest of it.
+    let (code, out, err) = waitr(&["certify-model", "--model", &urdf, "--armature", "8,12,9,11.5,8.5,8.8,8.8", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["sigma_m"].as_f64(), Some(8.0));
+}
+
+#[test]
 fn a_reader_closing_the_pipe_early_is_no_panic() {
     // The read end is closed before the binary writes its JSON: the write
     // fails with EPIPE. That must end the process quietly (as SIGPIPE

@@ -45,6 +45,9 @@ pub fn run(a: &CertifyModelArgs) -> ExitCode {
         Ok(b) => b,
         Err(e) => return bad_input(&e),
     };
+    if let Err(e) = bound.require_positive(&model.source) {
+        return bad_input(&e);
+    }
     let tb = match TrackingBounds::new(gains, bound.sigma_m, bound.sigma_max) {
         Ok(t) => t,
         Err(e) => return bad_input(&crate::Error::input(format!("--k-r/--v-m/--alpha: {}", e.message()))),

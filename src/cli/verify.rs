@@ -107,6 +107,9 @@ pub fn run(a: &VerifyArgs) -> ExitCode {
         Ok(b) => b,
         Err(e) => return bad_input(&e),
     };
+    if let Err(e) = eig.require_positive(&model.source) {
+        return bad_input(&e);
+    }
     let verifier = Verifier::new(&model, eig.sigma_m, eig.sigma_max, VerifyOptions { max_depth: a.max_depth, state_depth: a.state_depth, max_cells: a.max_cells, ..VerifyOptions::default() });
     let (mut total, mut sums) = (0usize, (0usize, 0usize, 0usize));
     let mut file_values = Vec::new();

@@ -71,9 +71,11 @@ impl TrackingBounds {
     /// `σ_M` (embedded certificate, or computed when there is none).
     ///
     /// # Errors
-    /// As `dynamics::eigen_bounds_cached` and [`TrackingBounds::new`].
+    /// As `dynamics::eigen_bounds_cached`, `EigenBound::require_positive`
+    /// and [`TrackingBounds::new`].
     pub fn certified(model: &crate::model::Model) -> Result<Self> {
         let (eig, _) = crate::dynamics::eigen_bounds_cached(model, None, &crate::dynamics::EigenBoundOptions::default())?;
+        eig.require_positive(&model.source)?;
         Self::new(Gains::default(), eig.sigma_m, eig.sigma_max)
     }
 
