@@ -195,6 +195,37 @@ fn cli_a_urdf_without_armature_is_bad_input_that_names_the_remedy() {
 }
 
 #[test]
+fn cli_plans_simulates_and_verifies_on_a_urdf_that_is_not_the_builtin_model() {
+    // The WAITR simulation model's URDF (its own tree, object `cube_link`)
+    // with an uncertainty file for what URDF cannot say: the whole chain
+    // world → plan (simulated on its true system) → verify, on files only.
+    let dir = std::env::temp_dir().join(format!("waitr-cli-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/models/");
+    for f in ["waitr_sim.urdf", "waitr_sim.extras.json"] {
+        std::fs::copy(format!("{data}{f}"), dir.join(f)).unwrap();
+    }
+    let path = |f: &str| dir.join(f).to_string_lossy().into_owned();
+    let (urdf, extras, world, out) = (path("waitr_sim.urdf"), path("waitr_sim.extras.json"), path("world.json"), path("trial"));
+    let model = ["--model", urdf.as_str(), "--uncertainty-file", extras.as_str()];
+    let run = |args: &[&str]| {
+        let all: Vec<&str> = args.iter().copied().chain(model).collect();
+        let (code, stdout, stderr) = waitr(&all);
+        assert_eq!(code, 0, "{args:?}: {stderr}");
+        stdout
+    };
+    run(&["world", "--seed", "1", "--out", &world]);
+    run(&["plan", "--world", &world, "--method", "waitr", "--hlp", "sl", "--max-iterations", "3", "--out", &out]);
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("trial/summary.json")).unwrap()).unwrap();
+    assert!(summary["violation"].is_null(), "{}", summary["violation"]);
+    let certs = std::fs::read_to_string(dir.join("trial/certificates.jsonl")).unwrap();
+    let plans = certs.lines().filter(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["decision"] == "plan").count();
+    assert!(plans >= 1, "no certified plan on the URDF model");
+    let v: serde_json::Value = serde_json::from_str(&run(&["verify", &out, "--json"])).unwrap();
+    assert_eq!((v["proved"].as_u64(), v["refuted"].as_u64(), v["unknown"].as_u64()), (Some(certs.lines().count() as u64), Some(0), Some(0)));
+}
+
+#[test]
 fn a_reader_closing_the_pipe_early_is_no_panic() {
     // The read end is closed before the binary writes its JSON: the write
     // fails with EPIPE. That must end the process quietly (as SIGPIPE
