@@ -456,7 +456,9 @@ impl<'m> Verifier<'m> {
         let n = m.dof();
         let mut bad = Vec::new();
         if c.model_digest != m.digest() {
-            bad.push(format!("model_digest {} is not the model's {} (a different model or parameter box)", c.model_digest, m.digest()));
+            // The recorded source tells a user which model options to pass;
+            // only the digest decides.
+            bad.push(format!("model_digest {} is not the model's {} (a different model or parameter box; the certificate names model {:?}, verified against {:?}: pass the model options it was planned with)", c.model_digest, m.digest(), c.model, m.source));
         }
         if c.planning_digest != m.planning_digest() {
             bad.push(format!("planning_digest {} is not the model's {}", c.planning_digest, m.planning_digest()));
