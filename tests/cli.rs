@@ -223,6 +223,11 @@ fn cli_plans_simulates_and_verifies_on_a_urdf_that_is_not_the_builtin_model() {
     assert!(plans >= 1, "no certified plan on the URDF model");
     let v: serde_json::Value = serde_json::from_str(&run(&["verify", &out, "--json"])).unwrap();
     assert_eq!((v["proved"].as_u64(), v["refuted"].as_u64(), v["unknown"].as_u64()), (Some(certs.lines().count() as u64), Some(0), Some(0)));
+    // Against the built-in model (the model options forgotten) every
+    // certificate is refuted, and the answer names the model it was made with.
+    let (code, stdout, _) = waitr(&["verify", &out]);
+    assert_eq!(code, 1);
+    assert!(stdout.contains("Refuted") && stdout.contains(&urdf) && stdout.contains("pass the model options"), "{stdout}");
 }
 
 #[test]
