@@ -23,25 +23,6 @@ use crate::model::Model;
 use crate::spatial::{Float, Intervals};
 use rayon::prelude::*;
 
-impl EigenBound {
-    /// The robust controller divides by `σ_m` (`ε = √(2 V_M / σ_m)`), so a
-    /// model whose bound is not positive cannot be planned for.
-    ///
-    /// # Errors
-    /// `Input` naming the model, the bounds tried and the usual remedy
-    /// (a URDF without armature: its wrist inertias alone are tiny and the
-    /// search over joint boxes cannot bound them away from zero).
-    pub fn require_positive(&self, source: &str) -> crate::error::Result<()> {
-        if self.sigma_m > 0.0 && self.sigma_m.is_finite() {
-            return Ok(());
-        }
-        Err(crate::error::Error::input(format!(
-            "{source}: no positive lower bound on the mass matrix's eigenvalues could be certified (structural bound, the smallest armature: {}; branch and bound: {:.3e}; smallest sampled eigenvalue: {:.3e}), and the robust controller needs one: give each joint's motor armature (reflected rotor inertia, kg·m²) with --armature a1,..,an or as \"armature\" in the uncertainty file",
-            self.structural_min, self.search_min, self.sampled_min
-        )))
-    }
-}
-
 /// Parameters of [`certify_eigen_bounds`].
 #[derive(Clone, Debug)]
 pub struct EigenBoundOptions {
@@ -77,6 +58,25 @@ pub struct EigenBound {
     /// The branch-and-bound bounds alone.
     pub search_min: f64,
     pub search_max: f64,
+}
+
+impl EigenBound {
+    /// The robust controller divides by `σ_m` (`ε = √(2 V_M / σ_m)`), so a
+    /// model whose bound is not positive cannot be planned for.
+    ///
+    /// # Errors
+    /// `Input` naming the model, the bounds tried and the usual remedy
+    /// (a URDF without armature: its wrist inertias alone are tiny and the
+    /// search over joint boxes cannot bound them away from zero).
+    pub fn require_positive(&self, source: &str) -> crate::error::Result<()> {
+        if self.sigma_m > 0.0 && self.sigma_m.is_finite() {
+            return Ok(());
+        }
+        Err(crate::error::Error::input(format!(
+            "{source}: no positive lower bound on the mass matrix's eigenvalues could be certified (structural bound, the smallest armature: {}; branch and bound: {:.3e}; smallest sampled eigenvalue: {:.3e}), and the robust controller needs one: give each joint's motor armature (reflected rotor inertia, kg·m²) with --armature a1,..,an or as \"armature\" in the uncertainty file",
+            self.structural_min, self.search_min, self.sampled_min
+        )))
+    }
 }
 
 /// The structural bounds `(min_j a_j, max_j a_j + Σ_j bound(M_links,jj))`.
