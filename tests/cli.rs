@@ -17,6 +17,12 @@ fn tmp(name: &str, text: &str) -> String {
     p.to_string_lossy().into_owned()
 }
 
+/// A copy of a file of `tests/data/models/` in the temporary directory
+/// (commands write a URDF's eigenvalue cache beside it, not in tests/data).
+fn model_copy(name: &str, as_name: &str) -> String {
+    tmp(as_name, &std::fs::read_to_string(format!("{}/tests/data/models/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap())
+}
+
 const Z7: &str = "0,0,0,0,0,0,0";
 
 /// A two-joint arm; `$EXTRA` is replaced to make it bad in one way.
@@ -180,9 +186,7 @@ fn cli_a_urdf_without_armature_is_bad_input_that_names_the_remedy() {
     // The WAITR simulation model's URDF has no armature: its smallest mass
     // matrix eigenvalue (about 3.5e-4, the wrist) cannot be bounded away
     // from zero, and the controller's tracking bound needs such a bound.
-    // A copy, so that the eigenvalue cache is written beside it, not in tests/data.
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/models/waitr_sim.urdf")).unwrap();
-    let urdf = tmp("no_armature.urdf", &text);
+    let urdf = model_copy("waitr_sim.urdf", "no_armature.urdf");
     let q = "0,0.3,0,1.2,0,0.9,0";
     for args in [vec!["certify-model", "--model", &urdf], vec!["reach", "--model", &urdf, "--q0", q, "--qd0", Z7, "--qdd0", Z7, "--k", Z7]] {
         expect_bad_input(&args, &["no_armature.urdf", "eigenvalues", "--armature"]);
@@ -199,14 +203,9 @@ fn cli_plans_simulates_and_verifies_on_a_urdf_that_is_not_the_builtin_model() {
     // The WAITR simulation model's URDF (its own tree, object `cube_link`)
     // with an uncertainty file for what URDF cannot say: the whole chain
     // world → plan (simulated on its true system) → verify, on files only.
-    let dir = std::env::temp_dir().join(format!("waitr-cli-urdf-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/models/");
-    for f in ["waitr_sim.urdf", "waitr_sim.extras.json"] {
-        std::fs::copy(format!("{data}{f}"), dir.join(f)).unwrap();
-    }
-    let path = |f: &str| dir.join(f).to_string_lossy().into_owned();
-    let (urdf, extras, world, out) = (path("waitr_sim.urdf"), path("waitr_sim.extras.json"), path("world.json"), path("trial"));
+    let (urdf, extras) = (model_copy("waitr_sim.urdf", "waitr_sim.urdf"), model_copy("waitr_sim.extras.json", "waitr_sim.extras.json"));
+    let dir = std::path::Path::new(&urdf).parent().unwrap().to_path_buf();
+    let (world, out) = (dir.join("world.json").to_string_lossy().into_owned(), dir.join("trial").to_string_lossy().into_owned());
     let model = ["--model", urdf.as_str(), "--uncertainty-file", extras.as_str()];
     let run = |args: &[&str]| {
         let all: Vec<&str> = args.iter().copied().chain(model).collect();

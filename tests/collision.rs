@@ -65,6 +65,16 @@ fn swept_sets(model: &Model, tb: &TrackingBounds, start: &DesiredState, n_t: usi
     reach_iteration(model, start, &s, tb).unwrap()
 }
 
+/// A configuration the executed motion can take in interval `t_range`:
+/// plan `k` from `start` at a time drawn in it, minus a tracking error
+/// drawn in the `ε_p` ball.
+fn executed_configuration(start: &DesiredState, k: &[f64], t_range: waitr::interval::Interval, s: &ReachSettings, tb: &TrackingBounds, r: &mut impl Rng) -> Vec<f64> {
+    let t = (t_range.lo() + r.gen_range(0.0..=1.0) * (t_range.hi() - t_range.lo())).clamp(0.0, s.plan.t_f);
+    let (qd_, _, _) = Plan::new(start.clone(), k.to_vec(), &s.plan).eval(t);
+    let e = ball(r, qd_.len(), tb.eps_p, false);
+    qd_.iter().zip(&e).map(|(a, b)| a - b).collect()
+}
+
 /// A random moving start of the built-in arm, within reach of the usual poses.
 fn random_moving_start(r: &mut impl Rng) -> DesiredState {
     DesiredState {
@@ -97,13 +107,9 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
         let cons: Vec<Vec<CollisionConstraint>> = reach.intervals.iter().map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().map(move |ob| CollisionConstraint::new(o, ob))).collect()).collect();
         for _ in 0..200 {
             let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.25) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
-            let plan = Plan::new(start.clone(), k.clone(), &s.plan);
             let i = r.gen_range(0..s.plan.n_t);
             let iv = &reach.intervals[i];
-            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
-            let (qd_, _, _) = plan.eval(t);
-            let e = ball(&mut r, 7, tb.eps_p, false);
-            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let q = executed_configuration(&start, &k, iv.t, s, &tb, &mut r);
             let ps = poses(&model, &q);
             // Occupancies follow the model's box order (a link may carry
             // several boxes: those of fixed links merged into it).
@@ -187,10 +193,7 @@ fn collision_bounds_never_clear_an_obstacle_that_some_plan_touches() {
             let k: Vec<f64> = (0..7).map(|_| if vertex { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
             let i = r.gen_range(0..s.plan.n_t);
             let iv = &reach.intervals[i];
-            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
-            let (qd_, _, _) = Plan::new(start.clone(), k.clone(), &s.plan).eval(t);
-            let e = ball(&mut r, 7, tb.eps_p, false);
-            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let q = executed_configuration(&start, &k, iv.t, s, &tb, &mut r);
             let oi = r.gen_range(0..model.collision_boxes.len());
             let (b, occ) = (&model.collision_boxes[oi], &iv.occupancy[oi]);
             let (_, p, rot) = poses(&model, &q).into_iter().find(|(n, _, _)| *n == occ.link).unwrap();
@@ -463,11 +466,7 @@ fn occupancy_screen_never_clears_a_box_that_meets_an_obstacle() {
         for _ in 0..3000 {
             let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.25) { [-1.0, 1.0][r.gen_range(0..2)] } else { r.gen_range(-1.0..1.0) }).collect();
             let i = r.gen_range(0..s.plan.n_t);
-            let iv = &reach.intervals[i];
-            let t = (iv.t.lo() + r.gen_range(0.0..=1.0) * (iv.t.hi() - iv.t.lo())).clamp(0.0, s.plan.t_f);
-            let (qd_, _, _) = Plan::new(start.clone(), k, &s.plan).eval(t);
-            let e = ball(&mut r, 7, tb.eps_p, false);
-            let q: Vec<f64> = (0..7).map(|j| qd_[j] - e[j]).collect();
+            let q = executed_configuration(&start, &k, reach.intervals[i].t, s, &tb, &mut r);
             for (link, o) in waitr::constraints::obstacles_overlapping(&model, &q, &obstacles) {
                 // Every box on that link (fixed links merged into it carry several).
                 let on_link: Vec<usize> = model.collision_boxes.iter().enumerate().filter(|(_, b)| b.link == link).map(|(bi, _)| bi).collect();
