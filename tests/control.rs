@@ -173,3 +173,75 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
     assert!(max(2) <= 1.0, "robust input above its bound");
     assert!(max(3) <= 1.0, "acceleration deviation above its bound");
 }
+
+/// `resting_input_bound` against the controller holding a pose: desired at
+/// rest at a random `q_d`, the true state anywhere the invariant set allows
+/// (`e` in the `ε_p` box, `V(r) = ½ rᵀ M(q; Δ*) r ≤ V_M` with sampled true
+/// parameters, a third of the samples on `V = V_M` along `M`'s weakest
+/// eigenvector, where the controller's `h < 0` and the robust term is
+/// largest); every `|u_j|` the controller applies stays under the bound.
+#[test]
+fn control_resting_input_bound_covers_the_controller_holding_a_pose() {
+    use waitr::control::{resting_input_bound, MismatchBound};
+    let model = builtin();
+    let n = model.dof();
+    let tb = TrackingBounds::certified(&model).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let mismatch = MismatchBound::new(&model);
+    let zero = vec![0.0; n];
+    let tally = Tally::new("resting_input_bound");
+    let per_pose: Vec<(f64, usize, f64)> = (0..200u64)
+        .into_par_iter()
+        .map(|pose| {
+            let mut r = rng(7_000 + pose);
+            let q_d: Vec<f64> = random_q(&model, &mut r);
+            let bound = resting_input_bound(&model, &tb, &mismatch, &q_d);
+            let (mut worst, mut beyond_rho, mut extra_used): (f64, usize, f64) = (0.0, 0, 0.0);
+            for s in 0..60 {
+                let e: Vec<f64> = (0..n).map(|_| if r.gen_bool(0.3) { [-1.0, 1.0][r.gen_range(0..2)] * tb.eps_p } else { r.gen_range(-tb.eps_p..tb.eps_p) }).collect();
+                let q: Vec<f64> = (0..n).map(|j| q_d[j] - e[j]).collect();
+                let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
+                let m = crba(&Float, &model, &truth, &q);
+                let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i][j]);
+                let dir: Vec<f64> = if s % 3 == 0 {
+                    let eig = a.self_adjoint_eigen(faer::Side::Lower).unwrap();
+                    let sign = if r.gen_bool(0.5) { 1.0 } else { -1.0 };
+                    (0..n).map(|i| sign * eig.U()[(i, 0)]).collect()
+                } else {
+                    (0..n).map(|_| r.gen_range(-1.0..1.0)).collect()
+                };
+                // Scale r so that V(r) = level · V_M (slightly inside: the
+                // invariance is of the exact V, the scale is computed in floats).
+                let quad: f64 = (0..n).map(|i| (0..n).map(|j| dir[i] * m[i][j] * dir[j]).sum::<f64>()).sum();
+                let level = if s % 3 == 0 { 1.0 - 1e-9 } else { r.gen_range(0.0..1.0) };
+                let scale = (2.0 * tb.gains.v_m * level / quad).sqrt();
+                let rv: Vec<f64> = dir.iter().map(|d| d * scale).collect();
+                // r = ė + K_r e with ė = q̇_d − q̇ = −q̇.
+                let qd: Vec<f64> = (0..n).map(|j| -(rv[j] - tb.gains.k_r * e[j])).collect();
+                assert!(qd.iter().all(|x| x.abs() <= tb.eps_v), "sampled velocity error outside ε_v");
+                let out = ctrl.control(&q, &qd, &q_d, &zero, &zero);
+                assert!(out.rounding_ok);
+                // λ ≤ ‖ρ‖ + robust_extra; above ‖ρ‖ only where h < 0.
+                assert!(out.lambda <= tb.robust_input_bound(out.rho_norm), "λ = {} above its bound", out.lambda);
+                if out.lambda > out.rho_norm {
+                    beyond_rho += 1;
+                    extra_used = extra_used.max((out.lambda - out.rho_norm) / tb.robust_extra);
+                }
+                for j in 0..n {
+                    worst = worst.max(out.u[j].abs() / bound[j]);
+                    assert!(tally.check(out.u[j].abs() <= bound[j]), "pose {pose}, sample {s}, joint {j}: |u| = {} above the bound {}", out.u[j].abs(), bound[j]);
+                }
+            }
+            (worst, beyond_rho, extra_used)
+        })
+        .collect();
+    tally.finish(200 * 60 * n);
+    let worst = per_pose.iter().map(|p| p.0).fold(0.0, f64::max);
+    let beyond: usize = per_pose.iter().map(|p| p.1).sum();
+    let extra_used = per_pose.iter().map(|p| p.2).fold(0.0, f64::max);
+    eprintln!("resting input: worst |u_j| / bound = {worst:.4}; λ > ‖ρ‖ in {beyond} of 12000 states, using up to {extra_used:.3} of robust_extra");
+    // The second term of the robust bound is exercised (h < 0 happens).
+    assert!(beyond > 0, "no sampled state had h < 0");
+    // The bound is not vacuous: somewhere the controller comes close to it.
+    assert!(worst > 0.8, "the bound is far above every applied input (worst ratio {worst})");
+}

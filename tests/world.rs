@@ -305,3 +305,48 @@ fn local_nodes_and_shortcuts_shorten_graph_paths_and_keep_them_level_and_free() 
     assert!(with < 0.8 * without, "local nodes shortened the paths only from {without:.2} to {with:.2} rad");
     tally.finish(2000);
 }
+
+/// Worlds keep starts and goals the robust controller can hold within the
+/// torque limits (`WorldSettings::hold_factor`): on the built-in arm with
+/// the wrist limited to 9 N·m and the other joints to 39 N·m (the limits of
+/// Kinova's URDF), which the controller's worst case at rest often exceeds.
+/// Without the test some of the same seeds give such a pose; with it none
+/// does, and a factor no pose meets ends in an error that says why.
+#[test]
+fn worlds_keep_poses_the_controller_can_hold_within_the_torque_limits() {
+    use waitr::control::{resting_input_ratio, MismatchBound, TrackingBounds};
+    use waitr::experiment::random_world_held;
+    let builtin_model = builtin();
+    let tb = TrackingBounds::certified(&builtin_model).unwrap();
+    let mut model = builtin_model.clone();
+    let n = model.dof();
+    for (j, joint) in model.joints.iter_mut().enumerate() {
+        joint.torque_limit = if j + 3 >= n { 9.0 } else { 39.0 };
+    }
+    let mismatch = MismatchBound::new(&model);
+    let held = WorldSettings { obstacles: 0, ..WorldSettings::default() };
+    let unheld = WorldSettings { hold_factor: f64::INFINITY, ..held.clone() };
+    let (mut checked, mut over_without) = (0, 0);
+    let mut worst_with: f64 = 0.0;
+    for seed in 0..12 {
+        let w = random_world_held(&model, Some(&tb), seed, &held).unwrap();
+        for q in [&w.start, &w.goal] {
+            let ratio = resting_input_ratio(&model, &tb, &mismatch, q);
+            worst_with = worst_with.max(ratio);
+            assert!(ratio <= held.hold_factor, "seed {seed}: a pose needs {ratio} of a limit to hold");
+            checked += 1;
+        }
+        let free = random_world_held(&model, Some(&tb), seed, &unheld).unwrap();
+        over_without += [&free.start, &free.goal].iter().filter(|q| resting_input_ratio(&model, &tb, &mismatch, q) > held.hold_factor).count();
+    }
+    eprintln!("hold test: {checked} poses, worst ratio {worst_with:.3}; without it {over_without} of {checked} above {}", held.hold_factor);
+    assert_eq!(checked, 24);
+    assert!(over_without > 0, "no pose of these seeds needed the test");
+    // The built-in limits are far above what holding takes.
+    let w = random_world(&builtin_model, 3, &WorldSettings::default()).unwrap();
+    assert!(resting_input_ratio(&builtin_model, &tb, &MismatchBound::new(&builtin_model), &w.start) <= 0.9);
+    // A factor no level pose meets: the search fails and says why.
+    let tiny = WorldSettings { hold_factor: 0.05, max_attempts: 200, ..held };
+    let err = random_world_held(&model, Some(&tb), 1, &tiny).unwrap_err().to_string();
+    assert!(err.contains("turned away") && err.contains("--hold-factor"), "{err}");
+}

@@ -33,6 +33,10 @@ pub struct ExperimentArgs {
     /// Obstacles per world.
     #[arg(long, default_value_t = 10)]
     pub obstacles: usize,
+    /// Starts and goals the robust controller can hold with at most this
+    /// share of every torque limit (`inf` skips the test).
+    #[arg(long = "hold-factor", default_value_t = 0.9)]
+    pub hold_factor: f64,
     /// The simulator's Runge–Kutta method: midpoint (two stages) or rk4.
     #[arg(long, default_value = "midpoint")]
     pub integrator: String,
@@ -75,8 +79,8 @@ pub fn run(a: &ExperimentArgs) -> ExitCode {
         // Wall-clock limits would make outcomes depend on machine load;
         // iterations have deterministic budgets and their times are reported.
         trial.time_limit = Some(std::time::Duration::from_secs(60));
-        let world = WorldSettings { obstacles: a.obstacles, ..WorldSettings::default() };
-        world.check()?;
+        let world = WorldSettings { obstacles: a.obstacles, hold_factor: a.hold_factor, ..WorldSettings::default() };
+        world.check().map_err(|e| crate::Error::input(format!("--obstacles/--hold-factor: {}", e.message().trim_start_matches("world settings: "))))?;
         let opts = ExperimentOptions { trials: a.trials, seed: a.seed, methods, shard: parse_shard(&a.shard)?, out: a.out.clone(), world, trial, resume: a.resume, graph_cache: a.graph_cache.clone(), graph: GraphSettings::default() };
         let bar = (!a.quiet && !a.json).then(|| {
             let b = indicatif::ProgressBar::new(0);

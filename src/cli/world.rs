@@ -20,6 +20,10 @@ pub struct WorldArgs {
     /// Largest obstacle side length (m).
     #[arg(long = "side-max", default_value_t = 0.05)]
     pub side_max: f64,
+    /// Start and goal: the robust controller holds either with at most this
+    /// share of every torque limit (`inf` skips the test).
+    #[arg(long = "hold-factor", default_value_t = 0.9)]
+    pub hold_factor: f64,
     /// Output file (written atomically).
     #[arg(long)]
     pub out: String,
@@ -33,8 +37,8 @@ pub fn run(a: &WorldArgs) -> ExitCode {
         if !model.has_object() {
             return Err(crate::Error::input(format!("{}: the model has no object; worlds need one (see --object-link)", model.source)));
         }
-        let settings = WorldSettings { obstacles: a.obstacles, side_min: a.side_min, side_max: a.side_max, ..WorldSettings::default() };
-        settings.check().map_err(|e| crate::Error::input(format!("--obstacles/--side-min/--side-max: {}", e.message().trim_start_matches("world settings: "))))?;
+        let settings = WorldSettings { obstacles: a.obstacles, side_min: a.side_min, side_max: a.side_max, hold_factor: a.hold_factor, ..WorldSettings::default() };
+        settings.check().map_err(|e| crate::Error::input(format!("--obstacles/--side-min/--side-max/--hold-factor: {}", e.message().trim_start_matches("world settings: "))))?;
         let t0 = std::time::Instant::now();
         let world = random_world(&model, a.seed, &settings)?;
         world.validate(&model, &a.out)?;

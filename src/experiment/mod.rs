@@ -7,4 +7,4 @@ pub mod world;
 
 pub use run::{read_summaries, run_experiment, summarise, trial_seed, write_atomic, write_reports, ExperimentOptions, MethodSummary, Results, TrialRow, RESULTS_FORMAT};
 pub use trial::{run_one, trial_true_system, Hlp, MethodSpec, SimulationSettings, TimeStats, TrialOptions, TrialOutput, TrialSummary, Violation, SUMMARY_FORMAT};
-pub use world::{random_world, World, WorldSettings, WORLD_FORMAT};
+pub use world::{random_world, random_world_held, World, WorldSettings, WORLD_FORMAT};

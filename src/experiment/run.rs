@@ -12,7 +12,7 @@
 //! exist.
 
 use super::trial::{run_one, trial_true_system, Hlp, MethodSpec, TrialOptions, TrialSummary};
-use super::world::{random_world, WorldSettings};
+use super::world::{random_world_held, WorldSettings};
 use crate::control::TrackingBounds;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -237,7 +237,7 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
     let first = jobs.first().map(|j| j.0);
     todo.par_iter().try_for_each(|&(trial, spec)| -> Result<()> {
         let seed = trial_seed(opts.seed, trial);
-        let world = random_world(model, seed, &opts.world)?;
+        let world = random_world_held(model, Some(bounds), seed, &opts.world)?;
         let sys = trial_true_system(model, seed, trial);
         let mut topts = opts.trial.clone();
         topts.record_trajectory |= Some(trial) == first;

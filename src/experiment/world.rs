@@ -3,6 +3,7 @@
 //! Schema: `schemas/world.schema.json`.
 
 use crate::constraints::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle};
+use crate::control::{resting_input_ratio, MismatchBound, TrackingBounds};
 use crate::dynamics::frame_poses;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -41,6 +42,12 @@ pub struct WorldSettings {
     pub max_distance: f64,
     /// Obstacles inflated by this much (m) when checked against the start and goal.
     pub clearance: f64,
+    /// Start and goal: the robust controller holding either pose needs at
+    /// most this share of every torque limit (`control::resting_input_bound`,
+    /// over the tracking-error box and the parameter box). A pose over 1
+    /// cannot start a certified plan; the rest leaves room to accelerate.
+    /// `+∞` skips the test (and the tracking bounds it needs).
+    pub hold_factor: f64,
     /// Share of obstacles placed near the arm along the start–goal segment.
     pub near_path_fraction: f64,
     /// Offset of those obstacles from a link origin (m).
@@ -62,6 +69,7 @@ impl Default for WorldSettings {
             min_distance: 0.5,
             max_distance: 1.5,
             clearance: 0.02,
+            hold_factor: 0.9,
             near_path_fraction: 0.5,
             offset_min: 0.05,
             offset_max: 0.2,
@@ -88,6 +96,9 @@ impl WorldSettings {
         if !(self.min_distance >= 0.0 && self.min_distance <= self.max_distance && self.max_distance.is_finite()) {
             return bad("min_distance/max_distance", "need 0 <= min_distance <= max_distance");
         }
+        if !(self.hold_factor > 0.0) {
+            return bad("hold_factor", "must be positive (inf skips the test)");
+        }
         if !(self.clearance >= 0.0 && self.offset_min >= 0.0 && self.offset_min <= self.offset_max && self.reach > 0.0) {
             return bad("clearance/offset/reach", "must be non-negative and ordered");
         }
@@ -109,32 +120,86 @@ fn inflate(o: &BoxObstacle, c: f64) -> BoxObstacle {
     BoxObstacle { half_extents: o.half_extents.map(|h| h + c), ..o.clone() }
 }
 
+/// The start and goal test of [`WorldSettings::hold_factor`], counting the
+/// level poses it turns away so that a failed search can say why.
+struct HoldTest {
+    test: Option<(TrackingBounds, MismatchBound, f64)>,
+    rejected: std::cell::Cell<usize>,
+    smallest: std::cell::Cell<f64>,
+}
+
+impl HoldTest {
+    fn new(model: &Model, bounds: Option<&TrackingBounds>, factor: f64) -> Result<Self> {
+        let test = match (factor.is_finite(), bounds) {
+            (false, _) => None,
+            (true, Some(b)) => Some((*b, MismatchBound::new(model), factor)),
+            (true, None) => Some((TrackingBounds::certified(model)?, MismatchBound::new(model), factor)),
+        };
+        Ok(HoldTest { test, rejected: std::cell::Cell::new(0), smallest: std::cell::Cell::new(f64::INFINITY) })
+    }
+
+    fn holds(&self, model: &Model, q: &[f64]) -> bool {
+        let Some((bounds, mismatch, factor)) = &self.test else { return true };
+        let ratio = resting_input_ratio(model, bounds, mismatch, q);
+        let ok = ratio <= *factor;
+        if !ok {
+            self.rejected.set(self.rejected.get() + 1);
+            self.smallest.set(self.smallest.get().min(ratio));
+        }
+        ok
+    }
+
+    fn explain(&self) -> String {
+        match (&self.test, self.rejected.get()) {
+            (Some((_, _, factor)), n) if n > 0 => format!(
+                "; {n} level poses were turned away because the robust controller may need more than {factor} of a torque limit to hold them (the least of them {:.3}); raise the torque limits, lower the armature or the uncertainty, or allow more with --hold-factor",
+                self.smallest.get()
+            ),
+            _ => String::new(),
+        }
+    }
+}
+
 /// A random world for `model`, deterministic for `seed` (ChaCha8).
 ///
 /// # Errors
 /// `Input` for bad settings or a model without an object; `Domain` if no
-/// start/goal pair or obstacle is found within the attempt budget.
+/// start/goal pair or obstacle is found within the attempt budget; those of
+/// `TrackingBounds::certified` when `hold_factor` is finite.
 pub fn random_world(model: &Model, seed: u64, settings: &WorldSettings) -> Result<World> {
+    random_world_held(model, None, seed, settings)
+}
+
+/// [`random_world`] with the tracking bounds the hold test uses given
+/// (`None`: the model's certified bounds), e.g. those a trial plans with.
+///
+/// # Errors
+/// As [`random_world`].
+pub fn random_world_held(model: &Model, bounds: Option<&TrackingBounds>, seed: u64, settings: &WorldSettings) -> Result<World> {
     settings.check()?;
     if !model.has_object() || model.dof() < 3 {
         return Err(Error::input(format!("{}: random worlds need a model with an object and at least 3 joints", model.source)));
     }
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     let sampler = LevelSampler::new(model, &settings.level);
+    let hold = HoldTest::new(model, bounds, settings.hold_factor)?;
     let (start, goal) = 'pair: {
         for _ in 0..settings.max_attempts {
             let Some(start) = sampler.sample(model, &mut r, None) else { continue };
+            if !hold.holds(model, &start) {
+                continue;
+            }
             for _ in 0..8 {
                 // A distance scale uniform in the bounds, then every joint within it.
                 let scale = r.gen_range(settings.min_distance..=settings.max_distance);
                 let Some(goal) = sampler.sample(model, &mut r, Some((&start, scale))) else { continue };
                 let d = joint_distance(model, &start, &goal);
-                if d >= settings.min_distance && d <= settings.max_distance {
+                if d >= settings.min_distance && d <= settings.max_distance && hold.holds(model, &goal) {
                     break 'pair (start, goal);
                 }
             }
         }
-        return Err(Error::domain(format!("no start/goal pair found in {} attempts (seed {seed})", settings.max_attempts)));
+        return Err(Error::domain(format!("no start/goal pair found in {} attempts (seed {seed}){}", settings.max_attempts, hold.explain())));
     };
     let diff = joint_diff(model, &start, &goal);
     let links: Vec<&str> = model.collision_boxes.iter().map(|b| b.link.as_str()).filter(|l| *l != model.base_link).collect();
