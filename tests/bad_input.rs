@@ -88,7 +88,10 @@ fn bad_model_and_option_input_is_rejected() {
     bad(&["dynamics", "--q", "0,0,0,0,0,0,inf", "--qd", z, "--qdd", z], &["--q", "value 7"]);
     bad(&["reach", "--q0", z, "--qd0", z, "--qdd0", z, "--k", "0,0,0,0,0,0,2"], &["--k", "outside"]);
     bad(&["world", "--seed", "1", "--side-min", "0.1", "--side-max", "0.01", "--out", &dir().join("w.json").to_string_lossy()], &[]);
+    bad(&["world", "--seed", "1", "--hold-factor", "0", "--out", &dir().join("w.json").to_string_lossy()], &["--hold-factor", "positive"]);
+    bad(&["experiment", "--trials", "1", "--hold-factor=nan", "--out", &dir().join("exp").to_string_lossy()], &["--hold-factor", "positive"]);
     bad(&["soundness", "--claims", "nope"], &["--claims", "nope"]);
     bad(&["plan", "--world", "/dev/null", "--time-limit=-1"], &["--time-limit"]);
     assert!(!dir().join("w.json").exists());
+    assert!(!dir().join("exp").exists());
 }
