@@ -25,6 +25,14 @@ fn model_copy(name: &str, as_name: &str) -> String {
 
 const Z7: &str = "0,0,0,0,0,0,0";
 
+/// Stdout of `waitr ARGS MODEL_OPTIONS`, which must exit 0.
+fn succeeds_with(args: &[&str], model_options: &[&str]) -> String {
+    let all: Vec<&str> = args.iter().chain(model_options).copied().collect();
+    let (code, stdout, stderr) = waitr(&all);
+    assert_eq!(code, 0, "{args:?}: {stderr}");
+    stdout
+}
+
 /// A two-joint arm; `$EXTRA` is replaced to make it bad in one way.
 fn arm(extra_joint: &str, link2_inertial: &str) -> String {
     format!(
@@ -191,6 +199,13 @@ fn cli_a_urdf_without_armature_is_bad_input_that_names_the_remedy() {
     for args in [vec!["certify-model", "--model", &urdf], vec!["reach", "--model", &urdf, "--q0", q, "--qd0", Z7, "--qdd0", Z7, "--k", Z7]] {
         expect_bad_input(&args, &["no_armature.urdf", "eigenvalues", "--armature"]);
     }
+    // Worlds need the bounds for their hold test, unless it is switched off.
+    let world = tmp("no_armature_world.json", "");
+    std::fs::remove_file(&world).unwrap();
+    expect_bad_input(&["world", "--model", &urdf, "--seed", "1", "--out", &world], &["no_armature.urdf", "--armature", "--hold-factor inf"]);
+    assert!(!std::path::Path::new(&world).exists());
+    let (code, _, err) = waitr(&["world", "--model", &urdf, "--seed", "1", "--hold-factor", "inf", "--out", &world]);
+    assert_eq!(code, 0, "{err}");
     // With the armature given, the bound is the smallest of it.
     let (code, out, err) = waitr(&["certify-model", "--model", &urdf, "--armature", "8,12,9,11.5,8.5,8.8,8.8", "--json"]);
     assert_eq!(code, 0, "{err}");
@@ -207,12 +222,7 @@ fn cli_plans_simulates_and_verifies_on_a_urdf_that_is_not_the_builtin_model() {
     let dir = std::path::Path::new(&urdf).parent().unwrap().to_path_buf();
     let (world, out) = (dir.join("world.json").to_string_lossy().into_owned(), dir.join("trial").to_string_lossy().into_owned());
     let model = ["--model", urdf.as_str(), "--uncertainty-file", extras.as_str()];
-    let run = |args: &[&str]| {
-        let all: Vec<&str> = args.iter().copied().chain(model).collect();
-        let (code, stdout, stderr) = waitr(&all);
-        assert_eq!(code, 0, "{args:?}: {stderr}");
-        stdout
-    };
+    let run = |args: &[&str]| succeeds_with(args, &model);
     run(&["world", "--seed", "1", "--out", &world]);
     run(&["plan", "--world", &world, "--method", "waitr", "--hlp", "sl", "--max-iterations", "3", "--out", &out]);
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("trial/summary.json")).unwrap()).unwrap();
@@ -227,6 +237,31 @@ fn cli_plans_simulates_and_verifies_on_a_urdf_that_is_not_the_builtin_model() {
     let (code, stdout, _) = waitr(&["verify", &out]);
     assert_eq!(code, 1);
     assert!(stdout.contains("Refuted") && stdout.contains(&urdf) && stdout.contains("pass the model options"), "{stdout}");
+}
+
+#[test]
+fn cli_worlds_on_a_urdf_with_its_own_torque_limits_start_where_the_controller_can_hold() {
+    // waitr_sim.urdf with the built-in armature but the URDF's own effort
+    // limits (39 N·m, 9 N·m at the wrist): holding a level pose often takes
+    // more than 0.9 of a limit (armature · K_r ε_v alone is about 4.4 N·m
+    // at the wrist). Without the hold test, world seed 1 starts at a pose
+    // that needs 1.02 of the wrist's limit, and no plan from it could be
+    // certified; with it, the first plan is.
+    let urdf = model_copy("waitr_sim.urdf", "own_limits.urdf");
+    let mut extras: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(model_copy("waitr_sim.extras.json", "own_limits.extras.json")).unwrap()).unwrap();
+    extras.as_object_mut().unwrap().remove("torque_limits");
+    let extras = tmp("own_limits.extras.json", &extras.to_string());
+    let model = ["--model", urdf.as_str(), "--uncertainty-file", extras.as_str()];
+    let run = |args: &[&str]| succeeds_with(args, &model);
+    let (held, free, out) = (tmp("own_limits_world.json", ""), tmp("own_limits_free.json", ""), tmp("own_limits_trial", ""));
+    std::fs::remove_file(&out).unwrap();
+    run(&["world", "--seed", "1", "--out", &held]);
+    run(&["world", "--seed", "1", "--hold-factor", "inf", "--out", &free]);
+    let start = |path: &str| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(path).unwrap()).unwrap()["start"].clone();
+    assert_ne!(start(&held), start(&free), "the hold test changed nothing for this seed");
+    run(&["plan", "--world", &held, "--method", "waitr", "--hlp", "sl", "--max-iterations", "1", "--out", &out]);
+    let first: serde_json::Value = serde_json::from_str(std::fs::read_to_string(std::path::Path::new(&out).join("certificates.jsonl")).unwrap().lines().next().unwrap()).unwrap();
+    assert_eq!(first["decision"], "plan", "the first plan from a held start was not certified");
 }
 
 #[test]

@@ -133,7 +133,10 @@ impl HoldTest {
         let test = match (factor.is_finite(), bounds) {
             (false, _) => None,
             (true, Some(b)) => Some((*b, MismatchBound::new(model), factor)),
-            (true, None) => Some((TrackingBounds::certified(model)?, MismatchBound::new(model), factor)),
+            (true, None) => {
+                let bounds = TrackingBounds::certified(model).map_err(|e| Error::new(e.kind(), format!("{}; the world's hold test needs these bounds (--hold-factor inf draws worlds without it)", e.message())))?;
+                Some((bounds, MismatchBound::new(model), factor))
+            }
         };
         Ok(HoldTest { test, rejected: std::cell::Cell::new(0), smallest: std::cell::Cell::new(f64::INFINITY) })
     }
