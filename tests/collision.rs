@@ -59,9 +59,15 @@ fn builtin_bounds() -> TrackingBounds {
 /// One iteration's reachable sets with occupancy and without the input
 /// sets, over `n_t` intervals from `start`.
 fn swept_sets(model: &Model, tb: &TrackingBounds, start: &DesiredState, n_t: usize) -> ReachSet {
+    swept_sets_grouped(model, tb, start, n_t, ReachSettings::for_model(model).occupancy_split)
+}
+
+/// [`swept_sets`] with the occupancy per group of `occupancy_split` intervals.
+fn swept_sets_grouped(model: &Model, tb: &TrackingBounds, start: &DesiredState, n_t: usize, occupancy_split: usize) -> ReachSet {
     let mut s = ReachSettings::for_model(model);
     s.plan.n_t = n_t;
     s.input = false;
+    s.occupancy_split = occupancy_split;
     reach_iteration(model, start, &s, tb).unwrap()
 }
 
@@ -94,9 +100,10 @@ fn occupancy_contains_every_box_point_and_free_is_never_wrong() {
     let frees_for_all_k = Tally::new("collision_free_for_all_k");
     let mut r = rng(61);
     let (mut free_claims, mut near_for_all_k) = (0, 0);
-    for _ in 0..3 {
+    // The default grouping (4), per interval, and a larger group.
+    for split in [4, 1, 8] {
         let start = random_moving_start(&mut r);
-        let reach = swept_sets(&model, &tb, &start, 16);
+        let reach = swept_sets_grouped(&model, &tb, &start, 16, split);
         let s = &reach.settings;
         // Obstacles scattered around the arm's reach.
         let mut obstacles: Vec<BoxObstacle> = (0..12)
@@ -184,9 +191,9 @@ fn collision_bounds_never_clear_an_obstacle_that_some_plan_touches() {
     let at_k = Tally::new("collision_bound_at_touching_k");
     let over_all = Tally::new("collision_bound_over_all_k_touching");
     let mut r = rng(67);
-    for _ in 0..4 {
+    for split in [4, 1, 4, 8] {
         let start = random_moving_start(&mut r);
-        let reach = swept_sets(&model, &tb, &start, 16);
+        let reach = swept_sets_grouped(&model, &tb, &start, 16, split);
         let s = &reach.settings;
         for _ in 0..300 {
             let vertex = r.gen_bool(0.5);

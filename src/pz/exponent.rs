@@ -239,15 +239,6 @@ impl<const N: usize> MonoAcc<N> {
         }
     }
 
-    /// The entry of `key` (a non-zero row of `w` words), appended with a
-    /// zero coefficient if new, for callers that keep their own sums.
-    pub(crate) fn entry_of(&mut self, key: &[u64]) -> usize {
-        match self.probe(self.w, key) {
-            Ok(i) => i,
-            Err(s) => self.append(s, key, [0.0; N]),
-        }
-    }
-
     /// Add `c` to the coefficient of `key` (a non-zero row of `w` words).
     #[inline]
     pub(crate) fn add(&mut self, key: &[u64], c: [f64; N]) {

@@ -7,7 +7,7 @@
 use super::exponent::{lane, set_lane, MonoAcc};
 use super::{IndetId, Pz};
 use crate::error::{Error, Result};
-use crate::interval::round::add_up_nonneg;
+use crate::interval::round::{add_up_nonneg, dot_error_up, mul_up_nonneg};
 use crate::interval::Interval;
 
 impl<const N: usize> Pz<N> {
@@ -51,45 +51,52 @@ impl<const N: usize> Pz<N> {
             factors.push(row);
         }
 
+        // Each factor as a float and the bound on its distance from the
+        // exact one; per degree `a` the sums over `b` of `|f|` and of that
+        // bound, so the error terms below cost one product per monomial.
+        let mids: Vec<Vec<f64>> = factors.iter().map(|row| row.iter().map(|f| f.mid()).collect()).collect();
+        let sum_up = |row: &[Interval], of: fn(Interval) -> f64| row.iter().fold(0.0, |acc, &f| add_up_nonneg(acc, of(f)));
+        let abs_sums: Vec<f64> = factors.iter().map(|row| sum_up(row, |f| f.mid().abs())).collect();
+        let rad_sums: Vec<f64> = factors.iter().map(|row| sum_up(row, Interval::rad)).collect();
+
         // Accumulate per output row, in order of first arrival (the table
-        // only finds rows; the sums are intervals kept here).
+        // only finds rows); the sums are plain floats, their errors bounded
+        // in aggregate below.
         let w = self.words();
         let max_rows: usize = (0..self.len()).map(|i| lane(self.row(i), l) as usize + 1).sum();
-        let mut table = MonoAcc::<0>::new(w, max_rows);
-        let mut sums: Vec<[Interval; N]> = Vec::with_capacity(max_rows);
-        let mut center: [Interval; N] = self.center.map(Interval::point);
+        let mut table = MonoAcc::<N>::new(w, max_rows);
+        let mut center = self.center;
+        let mut mags = self.center.map(f64::abs);
+        let mut rad_err = [0.0f64; N];
         let mut key = vec![0u64; w];
         for i in 0..self.len() {
             let row = self.row(i);
             let a = lane(row, l) as usize;
             let g = self.coeffs[i];
-            for (b, f) in factors[a].iter().enumerate() {
+            for k in 0..N {
+                let ga = g[k].abs();
+                mags[k] = add_up_nonneg(mags[k], mul_up_nonneg(ga, abs_sums[a]));
+                rad_err[k] = add_up_nonneg(rad_err[k], mul_up_nonneg(ga, rad_sums[a]));
+            }
+            for (b, &f) in mids[a].iter().enumerate() {
                 key.copy_from_slice(row);
                 set_lane(&mut key, l, b as u8);
-                let slot = if key.iter().all(|&x| x == 0) {
-                    &mut center
-                } else {
-                    let at = table.entry_of(&key);
-                    if at == sums.len() {
-                        sums.push([Interval::ZERO; N]);
+                let term: [f64; N] = std::array::from_fn(|k| g[k] * f);
+                if key.iter().all(|&x| x == 0) {
+                    for k in 0..N {
+                        center[k] += term[k];
                     }
-                    &mut sums[at]
-                };
-                for k in 0..N {
-                    slot[k] = slot[k] + Interval::point(g[k]) * *f;
+                } else {
+                    table.add(&key, term);
                 }
             }
         }
-        let (rows, _, _) = table.into_parts();
-        let mut rem = self.rem;
-        let mut mid_of = |iv: &[Interval; N]| -> [f64; N] {
-            std::array::from_fn(|k| {
-                rem[k] = add_up_nonneg(rem[k], iv[k].rad());
-                iv[k].mid()
-            })
-        };
-        let center = mid_of(&center);
-        let coeffs: Vec<[f64; N]> = sums.iter().map(&mut mid_of).collect();
+        let (rows, coeffs, _) = table.into_parts();
+        // An output sums at most `max_a + 1` terms from monomials that differ
+        // only in lane `v`, one product each, and the centre also the old
+        // centre: every term goes through at most `max_a + 3` operations.
+        let products: usize = max_rows;
+        let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), dot_error_up(mags[k], max_a + 3, products)));
         Ok(Pz::from_parts(self.vars.clone(), center, rows, coeffs, rem).prune())
     }
 }

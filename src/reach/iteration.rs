@@ -86,6 +86,10 @@ pub struct ReachSettings {
     /// Reduction along the occupancy's pose chain, set apart from the
     /// wrench's (a smaller cap is faster and sweeps larger volumes).
     pub occupancy_reduce: ReduceOptions,
+    /// The occupancy's pose chain is formed once per group of this many
+    /// consecutive intervals, over their union, and restricted in time to
+    /// each (`reach::occupancy_of_group`); 1 forms it per interval.
+    pub occupancy_split: usize,
 }
 
 impl ReachSettings {
@@ -120,6 +124,10 @@ impl ReachSettings {
             // (reports/bench/reach.md); the experiment's certified brakes
             // missed obstacles by 0.04–0.45 mm.
             occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
+            // 4 against 1, on 25 planning starts of the benchmark worlds: 0.58
+            // of the occupancy's time, the swept boxes' generators 0.17 %
+            // larger in sum (8: 0.52 and 0.36 %; reports/bench/reach.md).
+            occupancy_split: 4,
         }
     }
 }
@@ -283,7 +291,7 @@ fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Trac
 /// intervals beforehand). Also says whether its input needs the PZ-RNEA,
 /// which [`fill_pz_inputs`] then supplies.
 #[allow(clippy::too_many_arguments)]
-fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> (IntervalReach, bool) {
+fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> (IntervalReach, bool, Option<Vec<bool>>) {
     let enc = enclose_interval(start, &s.plan, i);
     let st = states(model, &enc, s, b, mismatch);
     let alg = set_algebra(s);
@@ -304,9 +312,11 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         }
         None => (None, None, st.accel_dev),
     };
+    // Per interval unless the occupancy comes per group afterwards.
+    let occupancy_here = s.occupancy_generators > 0 && s.occupancy_split <= 1;
     let rotations = match rnea_rotations {
         Some(r) => r,
-        None if s.occupancy_generators > 0 => rotations_alone(&st.q),
+        None if occupancy_here => rotations_alone(&st.q),
         None => Vec::new(),
     };
     let States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, .. } = st;
@@ -335,12 +345,31 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
             }
         }
     };
-    let occupancy = if s.occupancy_generators > 0 {
+    let occupancy = if occupancy_here {
         super::occupancy(model, &Pzs { reduce: Some(s.occupancy_reduce), ..alg }, &rotations, i, s.occupancy_generators, needed.as_deref())
     } else {
         Vec::new()
     };
-    (IntervalReach { index: i, t: enc.t, wrench, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }, input_pz_needed)
+    (IntervalReach { index: i, t: enc.t, wrench, input, input_radius, rho_norm, c_norm, accel_dev, occupancy, q, qd }, input_pz_needed, needed)
+}
+
+/// The occupancy of intervals `first..end` from one pose chain over their
+/// union, restricted in time to each (`needed[j]`: the boxes interval `j`
+/// needs, `None` for all).
+fn group_occupancy(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, first: usize, end: usize, needed: &[Option<Vec<bool>>]) -> Vec<Vec<super::Occupancy>> {
+    let enc = enclose_span(start, &s.plan, first, end);
+    let (ep, ev, _) = tracking_gains(s, b);
+    let (q, _) = with_tracking_error(&enc, ep, ev);
+    let alg = set_algebra(s);
+    let used = (first..end).map(|j| super::occupancy::rotations_used(model, needed[j].as_deref())).max().unwrap_or(0);
+    let rotations: Vec<Pz<9>> = model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect();
+    let members: Vec<super::GroupMember<'_>> = (first..end)
+        .map(|j| {
+            let (lo, hi) = if end - first == 1 { (-1.0, 1.0) } else { member_range(&s.plan, first, end, j) };
+            super::GroupMember { interval: j, lo, hi, needed: needed[j].as_deref() }
+        })
+        .collect();
+    super::occupancy_of_group(model, &Pzs { reduce: Some(s.occupancy_reduce), ..alg }, &rotations, IndetId::time(first), &members, s.occupancy_generators)
 }
 
 /// The nominal input by the passivity PZ-RNEA over intervals `first..end`
@@ -474,7 +503,21 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
     } else {
         (0..n_t).map(|_| None).collect()
     };
-    let (mut intervals, needed): (Vec<IntervalReach>, Vec<bool>) = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).unzip();
+    let per_interval: Vec<(IntervalReach, bool, Option<Vec<bool>>)> = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).collect();
+    let mut intervals = Vec::with_capacity(n_t);
+    let (mut needed, mut boxes_needed) = (Vec::with_capacity(n_t), Vec::with_capacity(n_t));
+    for (r, pz_input, boxes) in per_interval {
+        intervals.push(r);
+        needed.push(pz_input);
+        boxes_needed.push(boxes);
+    }
     fill_pz_inputs(model, start, settings, bounds, &mut intervals, &needed);
+    let occupancy_split = settings.occupancy_split.max(1);
+    if settings.occupancy_generators > 0 && occupancy_split > 1 {
+        let groups: Vec<Vec<Vec<super::Occupancy>>> = (0..n_t.div_ceil(occupancy_split)).into_par_iter().map(|g| group_occupancy(model, start, settings, bounds, g * occupancy_split, ((g + 1) * occupancy_split).min(n_t), &boxes_needed)).collect();
+        for (r, occupancy) in intervals.iter_mut().zip(groups.into_iter().flatten()) {
+            r.occupancy = occupancy;
+        }
+    }
     Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
 }

@@ -89,31 +89,41 @@ fn descending_key(x: f64) -> u64 {
     !ascending
 }
 
-/// Keep the `max` largest generators, box the rest (exact upper sums per axis).
+/// Keep the `max − 3` largest generators (largest first, ties in their
+/// original order) and box the rest: three axis generators with the upward
+/// sums of their absolute values per axis, summed in their original order.
+/// The largest are picked by selection and only they are sorted: a swept
+/// box collects hundreds of generators and keeps a dozen.
 fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
     if gens.len() <= max {
         return gens;
     }
     let keep = max.saturating_sub(3);
-    // Largest first, ties in their original order: the order of a stable
-    // sort by decreasing size, which is unique. Sorting (size key, index)
-    // pairs without stability gives that same order, faster.
+    // (size key, index) pairs are distinct, so "the `keep` smallest pairs"
+    // is one set and their sorted order is that of a stable sort by
+    // decreasing size.
     let mut order: Vec<(u64, u32)> = gens.iter().enumerate().map(|(i, g)| (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32)).collect();
-    order.sort_unstable();
-    let mut gens: Vec<Vec3> = order.iter().map(|&(_, i)| gens[i as usize]).collect();
+    if keep > 0 {
+        order.select_nth_unstable(keep - 1);
+        order[..keep].sort_unstable();
+    }
+    let mut kept = vec![false; gens.len()];
+    for &(_, i) in &order[..keep] {
+        kept[i as usize] = true;
+    }
     let mut boxed = [0.0f64; 3];
-    for g in &gens[keep..] {
+    for (g, _) in gens.iter().zip(&kept).filter(|(_, &k)| !k) {
         for c in 0..3 {
             boxed[c] = add_up_nonneg(boxed[c], g[c].abs());
         }
     }
-    gens.truncate(keep);
+    let mut out: Vec<Vec3> = order[..keep].iter().map(|&(_, i)| gens[i as usize]).collect();
     for c in 0..3 {
         let mut e = [0.0; 3];
         e[c] = boxed[c];
-        gens.push(e);
+        out.push(e);
     }
-    gens
+    out
 }
 
 /// The pose-chain frame of every collision box that is wanted (`needed`
@@ -156,12 +166,66 @@ pub fn rotations_used(model: &Model, needed: Option<&[bool]>) -> usize {
 /// does not have one flag per box.
 #[track_caller]
 pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize, needed: Option<&[bool]>) -> Vec<Occupancy> {
-    let n = model.dof();
     assert!(needed.is_none_or(|f| f.len() == model.collision_boxes.len()), "occupancy: one flag per collision box");
     let frames = box_frames(model, needed);
     let Some(last) = frames.iter().flatten().max().copied() else { return Vec::new() };
+    let poses = pose_chain(model, alg, rotations, last);
+    swept_boxes(model, &poses, &frames, interval, max_generators)
+}
+
+/// One member of [`occupancy_of_group`]: an interval, the range of the
+/// group's time indeterminate that covers it, and the boxes it needs.
+pub struct GroupMember<'a> {
+    pub interval: usize,
+    pub lo: f64,
+    pub hi: f64,
+    pub needed: Option<&'a [bool]>,
+}
+
+/// [`occupancy`] of several intervals from one pose chain: `rotations` are
+/// those of the joint-state enclosure over their union (time indeterminate
+/// `time`), the chain is formed once for every box some member needs, and
+/// each member's poses are the chain's restricted in `time` to the member's
+/// range ([`Pz::restrict`]), before they become swept boxes. Sound as
+/// `occupancy` is: the restricted pose encloses the chain's poses at the
+/// member's times (proof `proofs/occupancy.md`, "Per group of intervals").
+///
+/// # Panics
+/// As [`occupancy`], for every member's flags; or if a member's range is
+/// not a sub-range of `[-1, 1]`.
+#[track_caller]
+pub fn occupancy_of_group(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], time: crate::pz::IndetId, members: &[GroupMember<'_>], max_generators: usize) -> Vec<Vec<Occupancy>> {
+    assert!(members.iter().all(|m| m.needed.is_none_or(|f| f.len() == model.collision_boxes.len())), "occupancy: one flag per collision box");
+    let frames: Vec<Vec<Option<usize>>> = members.iter().map(|m| box_frames(model, m.needed)).collect();
+    let Some(last) = frames.iter().flatten().flatten().max().copied() else { return members.iter().map(|_| Vec::new()).collect() };
+    let poses = pose_chain(model, alg, rotations, last);
+    members
+        .iter()
+        .zip(&frames)
+        .map(|(m, frames)| {
+            // Only the frames this member's boxes sit in are restricted.
+            let restricted: Vec<(Pz<3>, Pz<9>)> = poses
+                .iter()
+                .enumerate()
+                .map(|(f, (p, r))| {
+                    if frames.contains(&Some(f)) {
+                        let range = "occupancy_of_group: a member's range must lie in [-1, 1]";
+                        (p.restrict(time, m.lo, m.hi).expect(range), r.restrict(time, m.lo, m.hi).expect(range))
+                    } else {
+                        (Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))
+                    }
+                })
+                .collect();
+            swept_boxes(model, &restricted, frames, m.interval, max_generators)
+        })
+        .collect()
+}
+
+/// Poses `(p, R)` of the base and of each body's frame (and the object's),
+/// in frame order, up to frame `last`.
+fn pose_chain(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], last: usize) -> Vec<(Pz<3>, Pz<9>)> {
+    let n = model.dof();
     assert!(rotations.len() >= last.min(n), "occupancy: {} rotations for a chain of {} joints", rotations.len(), last.min(n));
-    // Poses of the base and of each body's frame (and the object's), in frame order.
     let mut poses: Vec<(Pz<3>, Pz<9>)> = vec![(Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
     let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
     for (j, joint) in model.joints.iter().enumerate().take(last.min(n)) {
@@ -180,8 +244,15 @@ pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], 
     if let Some(o) = model.object.as_ref().filter(|_| last == n + 1) {
         poses.push((p.add(&r.mul_vec(&Pz::constant(o.translation))), r.mul_mat(&Pz::constant(flat(&o.rotation)))));
     }
+    poses
+}
+
+/// The swept box of every collision box with a frame in `frames`, from the
+/// poses of those frames.
+fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
+    let n = model.dof();
     let mut out = Vec::new();
-    for (b, frame) in model.collision_boxes.iter().zip(&frames) {
+    for (b, frame) in model.collision_boxes.iter().zip(frames) {
         let Some(frame) = frame else { continue };
         let (pb, rb) = &poses[*frame];
         let mut gens = Vec::new();
@@ -246,8 +317,9 @@ mod tests {
         assert_eq!(pairs, xs.len() * xs.len());
     }
 
-    /// The generators `box_excess` keeps, in its order, and the boxed sums
-    /// are those of a stable sort by decreasing size (ties and all).
+    /// The generators `box_excess` keeps, in its order, are those of a stable
+    /// sort by decreasing size (ties and all), and the boxed sums are the
+    /// rest's (exact here: every entry is a multiple of 0.25).
     #[test]
     fn box_excess_keeps_the_stable_sort_order() {
         let mut next = crate::test_rng::xorshift64(11);
@@ -267,19 +339,18 @@ mod tests {
                 continue;
             }
             let keep = max - 3;
-            let mut want: Vec<Vec3> = order[..keep].iter().map(|&i| gens[i]).collect();
-            let mut boxed = [0.0f64; 3];
-            for &i in &order[keep..] {
-                for c in 0..3 {
-                    boxed[c] = add_up_nonneg(boxed[c], gens[i][c].abs());
-                }
-            }
+            let want: Vec<Vec3> = order[..keep].iter().map(|&i| gens[i]).collect();
+            assert_eq!(got.len(), max, "trial {trial}");
+            assert_eq!(got[..keep].iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), "trial {trial}: kept generators");
+            // The boxed sums: upward sums of the rest, so at least their exact
+            // sums (plain float sums here, exact for multiples of 0.25) and
+            // at most a few steps above.
             for c in 0..3 {
-                let mut e = [0.0; 3];
-                e[c] = boxed[c];
-                want.push(e);
+                let exact: f64 = order[keep..].iter().map(|&i| gens[i][c].abs()).sum();
+                let boxed = got[keep + c][c];
+                assert!(got[keep + c].iter().enumerate().all(|(r, x)| r == c || *x == 0.0), "trial {trial}: boxed generator {c} not on its axis");
+                assert!(boxed >= exact && boxed <= exact * (1.0 + 1e-13) + 1e-300, "trial {trial}, axis {c}: boxed {boxed} for the exact {exact}");
             }
-            assert_eq!(got.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), "trial {trial}");
         }
         assert!(ties > 1000, "the cases must exercise ties ({ties})");
     }
