@@ -879,8 +879,11 @@ fn verify_mean_value_proves_more() {
     let (lo, hi) = eigen(&model);
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/verify_moving_certificate.jsonl")).unwrap();
     let certs = Certificate::parse_jsonl(&text, "verify_moving_certificate.jsonl").unwrap();
-    let new = Verifier::new(&model, lo, hi, VerifyOptions::default());
-    let old = Verifier::new(&model, lo, hi, VerifyOptions { mean_value: false, time_depth: 3, ..VerifyOptions::default() });
+    // The budget of the earlier defaults (8,000 cells): with twice as many
+    // the plain evaluation gets there too.
+    let budget = VerifyOptions { max_cells: 8_000, ..VerifyOptions::default() };
+    let new = Verifier::new(&model, lo, hi, budget.clone());
+    let old = Verifier::new(&model, lo, hi, VerifyOptions { mean_value: false, time_depth: 3, ..budget });
     let (a, b) = (new.verify_all(&certs), old.verify_all(&certs));
     print_report("mean-value form", &a[0]);
     print_report("plain intervals", &b[0]);

@@ -82,8 +82,11 @@ pub struct VerifyOptions {
 }
 
 impl Default for VerifyOptions {
+    /// 16,000 cells: with 8,000, 3 of the 14,015 certificates of the
+    /// experiment of `79f8b9f` ran out of budget (plans close to an
+    /// obstacle), and they are proved with 8,060–8,862.
     fn default() -> Self {
-        VerifyOptions { max_depth: 16, time_depth: 0, state_depth: 16, max_cells: 8_000, mean_value: true, balls: true }
+        VerifyOptions { max_depth: 16, time_depth: 0, state_depth: 16, max_cells: 16_000, mean_value: true, balls: true }
     }
 }
 
