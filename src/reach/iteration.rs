@@ -12,9 +12,11 @@
 //!   restricted in time to each (`Pz::restrict`), or, for the planner
 //!   ([`reach_iteration_coarse_first`]), first per larger group and again
 //!   per `wrench_split` only where the coarse sets do not settle the
-//!   contact constraints; skipped when not asked for (the ARMOUR baseline),
-//!   in which case the joint rotations that the occupancy needs are formed
-//!   on their own;
+//!   contact constraints; skipped when not asked for (the ARMOUR baseline);
+//! - the swept collision boxes: one pose chain per group of
+//!   `occupancy_split` intervals over their union, restricted in time to
+//!   each, with the joint rotations formed on their own (per interval with
+//!   `occupancy_split = 1`, from the wrench's PZ-RNEA when there is one);
 //! - the nominal input: the passivity PZ-RNEA with `q̇_a = q̇_d ⊕ K_r ε_p x_ep`,
 //!   `q̈_a = q̈_d ⊕ K_r ε_v x_ev` at nominal parameters, or (the default,
 //!   `input_by_intervals`, measured 3× cheaper and about 25 % wider) the
@@ -289,7 +291,9 @@ fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Trac
 /// Compute one interval's sets (`grouped`: its contact wrench and the
 /// acceleration bound it was computed with, when computed for a group of
 /// intervals beforehand). Also says whether its input needs the PZ-RNEA,
-/// which [`fill_pz_inputs`] then supplies.
+/// which [`fill_pz_inputs`] then supplies, and which collision boxes come
+/// near an obstacle (`None`: all are swept), for [`group_occupancy`] when
+/// the occupancy comes per group.
 #[allow(clippy::too_many_arguments)]
 fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound, obstacles: Option<&[BoxObstacle]>, i: usize, grouped: Option<(ContactWrench, f64)>) -> (IntervalReach, bool, Option<Vec<bool>>) {
     let enc = enclose_interval(start, &s.plan, i);
@@ -505,13 +509,13 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
     };
     let per_interval: Vec<(IntervalReach, bool, Option<Vec<bool>>)> = grouped.into_par_iter().enumerate().map(|(i, w)| interval_reach(model, start, settings, bounds, &mismatch, obstacles, i, w)).collect();
     let mut intervals = Vec::with_capacity(n_t);
-    let (mut needed, mut boxes_needed) = (Vec::with_capacity(n_t), Vec::with_capacity(n_t));
+    let (mut pz_input_needed, mut boxes_needed) = (Vec::with_capacity(n_t), Vec::with_capacity(n_t));
     for (r, pz_input, boxes) in per_interval {
         intervals.push(r);
-        needed.push(pz_input);
+        pz_input_needed.push(pz_input);
         boxes_needed.push(boxes);
     }
-    fill_pz_inputs(model, start, settings, bounds, &mut intervals, &needed);
+    fill_pz_inputs(model, start, settings, bounds, &mut intervals, &pz_input_needed);
     let occupancy_split = settings.occupancy_split.max(1);
     if settings.occupancy_generators > 0 && occupancy_split > 1 {
         let groups: Vec<Vec<Vec<super::Occupancy>>> = (0..n_t.div_ceil(occupancy_split)).into_par_iter().map(|g| group_occupancy(model, start, settings, bounds, g * occupancy_split, ((g + 1) * occupancy_split).min(n_t), &boxes_needed)).collect();
