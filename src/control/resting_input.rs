@@ -6,18 +6,18 @@
 //! signals lie in `q ∈ q_d ± ε_p`, `q̇ ∈ ±ε_v`, `q̇_a = K_r e ∈ ±K_r ε_p`,
 //! `q̈_a = K_r ė ∈ ±K_r ε_v`. The applied input is `fl(τ_nom) + v`: the
 //! interval RNEA of the nominal model over that box encloses `τ_nom`, the
-//! float evaluation is within the checked [`ROUNDING_ALLOWANCE`], and
+//! float evaluation is within the checked `ROUNDING_ALLOWANCE`, and
 //! `|v_j| ≤ ‖ρ‖ + α ε (σ_M − σ_m)/2` (`TrackingBounds::robust_input_bound`)
 //! with `ρ` bounded over the same box, plus the rounding of `λ r/‖r‖`
-//! (one more allowance), as the reachable sets bound the input
-//! (`reach::iteration`). Proof: `proofs/control_input_bound.md`, "Holding a
+//! (one more allowance): `TrackingBounds::applied_input_radius`, as the
+//! reachable sets bound the input. Proof: `proofs/control_input_bound.md`, "Holding a
 //! pose".
 //!
 //! The world generator uses it to keep starts and goals the controller can
 //! hold within the motors' limits; a pose that fails it cannot start any
 //! certified plan.
 
-use super::mismatch::{MismatchBound, ROUNDING_ALLOWANCE};
+use super::mismatch::MismatchBound;
 use super::tracking::TrackingBounds;
 use crate::dynamics::{rnea, RneaInput};
 use crate::interval::round::{add_up, mul_up, sqrt_up};
@@ -44,7 +44,7 @@ pub fn resting_input_bound(model: &Model, bounds: &TrackingBounds, mismatch: &Mi
     let tau = rnea(&Intervals, model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qd_aux), qdd: &qdd_aux, gravity: true }).tau;
     let rho = mismatch.rho(&q, &qd, &qd_aux, &qdd_aux);
     let rho_norm = sqrt_up(rho.iter().fold(0.0, |acc, &x| add_up(acc, mul_up(x, x))));
-    let radius = add_up(bounds.robust_input_bound(rho_norm), mul_up(2.0, ROUNDING_ALLOWANCE));
+    let radius = bounds.applied_input_radius(rho_norm);
     tau.iter().map(|t| add_up(t.mag(), radius)).collect()
 }
 

@@ -84,6 +84,15 @@ impl TrackingBounds {
         add_up(rho_norm, self.robust_extra)
     }
 
+    /// Bound on `|u_j − τ_nom,j|` of the applied input `fl(τ_nom) + v`,
+    /// given `ρ̄ ≥ ‖ρ‖`: the robust term's bound plus the float nominal
+    /// torque's distance from the exact one (which the controller checks
+    /// against `ROUNDING_ALLOWANCE`), the allowance doubled to cover the
+    /// rounding of `λ r/‖r‖` as well.
+    pub fn applied_input_radius(&self, rho_norm: f64) -> f64 {
+        add_up(self.robust_input_bound(rho_norm), mul_up(2.0, super::ROUNDING_ALLOWANCE))
+    }
+
     /// Bound on `|q̈_j − q̈_d,j|` of the executed motion (MATH §5a):
     /// `K_r ε_v + (ρ̄ + v̄ + c̄ ε) / σ_m`, where `ρ̄ ≥ ‖w‖`, `v̄ ≥ ‖v‖` and
     /// `c̄ ≥ ‖C(q, q̇)‖₂` over the states considered.

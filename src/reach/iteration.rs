@@ -324,12 +324,9 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
         None => Vec::new(),
     };
     let States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, .. } = st;
-    // The applied input is fl(τ_nom) + v: the robust term's bound plus the
-    // float nominal torque's distance from the exact one the PZ encloses
-    // (the controller checks it against the allowance), doubled to cover the
-    // rounding of λ r/‖r‖ as well.
-    let rounding = mul_up(2.0, crate::control::ROUNDING_ALLOWANCE);
-    let input_radius = if s.tracking { add_up(b.robust_input_bound(rho_norm), rounding) } else { rounding };
+    // The applied input is fl(τ_nom) + v around the τ_nom the sets enclose;
+    // without tracking, only the rounding allowances.
+    let input_radius = if s.tracking { b.applied_input_radius(rho_norm) } else { mul_up(2.0, crate::control::ROUNDING_ALLOWANCE) };
     // The PZ-RNEA input, where needed, comes per group afterwards
     // (`input_split`); `None` here marks the need.
     let (input, input_pz_needed) = match (s.input, s.input_by_intervals) {
