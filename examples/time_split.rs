@@ -3,7 +3,7 @@
 //! `SPLIT` parts by `Pz::restrict`, against the direct 128-interval sets:
 //! wall-clock time, force radii at three `k`, and the contact-constraint
 //! bounds summed over the intervals. Both are computed with
-//! `wrench_split = 1`; the planner's default (2) does the same split inside
+//! `wrench_split = 1`; the planner's default (4) does the same split inside
 //! `reach_iteration`.
 //!
 //! `RAYON_NUM_THREADS=1 SPLIT=2 cargo run --release --example time_split`

@@ -453,7 +453,7 @@ fn reach_coarse_first_keeps_the_coarse_wrench_only_where_settled() {
         let start = if round == 0 { level_start(&model, &mut r) } else { start_state(&mut r) };
         let mut s = ReachSettings::for_model(&model);
         s.plan.n_t = 64;
-        // The planner's test, and an arbitrary pattern that splits pairs.
+        // The planner's test, and an arbitrary pattern that splits groups.
         let never_active = |iv: &IntervalReach| {
             let v = ContactConstraint::new(iv, 7, mu, radius, 0.01).upper_over_all_k();
             v.sep < -1e-3 && v.slip < -1e-3 && v.tip < -1e-3
@@ -469,14 +469,15 @@ fn reach_coarse_first_keeps_the_coarse_wrench_only_where_settled() {
         for i in 0..64 {
             let (g, f, c) = (&got.intervals[i], &fine.intervals[i], &coarse.intervals[i]);
             assert_eq!(rest_of(g), rest_of(f), "round {round}, interval {i}");
-            let pair = [i - i % 2, i - i % 2 + 1];
+            let m = s.wrench_split;
+            let group = i - i % m..(i - i % m + m).min(64);
             if kept[i] {
                 assert_eq!(wrench_of(g), wrench_of(c), "round {round}, interval {i}");
-                assert!(pair.iter().all(|&j| settled(&coarse.intervals[j])), "round {round}: interval {i} kept beside an unsettled one");
+                assert!(group.clone().all(|j| settled(&coarse.intervals[j])), "round {round}: interval {i} kept beside an unsettled one");
                 kept_total += 1;
             } else {
                 assert_eq!(wrench_of(g), wrench_of(f), "round {round}, interval {i}");
-                assert!(pair.iter().any(|&j| !settled(&coarse.intervals[j])), "round {round}: interval {i} redone in a settled pair");
+                assert!(group.clone().any(|j| !settled(&coarse.intervals[j])), "round {round}: interval {i} redone in a settled group");
                 redone_total += 1;
             }
         }
