@@ -187,6 +187,67 @@ fn planner_never_certifies_a_rejected_candidate() {
     assert_eq!((a.contact.len(), w.contact.len()), (0, 128));
 }
 
+/// A solver that stalls where it starts unless it starts at the centre
+/// `k = 0`, where the real one takes over; it counts its runs.
+struct StallsOffCentre {
+    real: OpenSolver,
+    runs: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Solver for StallsOffCentre {
+    fn name(&self) -> &'static str {
+        "stalls-off-centre"
+    }
+    fn solve(&self, problem: &PlanningProblem, k0: &[f64], deadline: std::time::Instant) -> SolverOutcome {
+        self.runs.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        if k0.iter().all(|&x| x == 0.0) {
+            self.real.solve(problem, k0, deadline)
+        } else {
+            SolverOutcome { k: k0.to_vec(), status: "iterations".into(), iterations: 7 }
+        }
+    }
+}
+
+#[test]
+fn planner_restarts_a_stalled_solver_from_the_centre() {
+    // The warm start sweeps into an obstacle (certify rejects it) and the
+    // solver stalls there: the restart from k = 0 finds a certified plan,
+    // and the certificate says so. Without the restart the iteration brakes.
+    let model = builtin();
+    let start = level(&model, vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let mut end = start.clone();
+    end[0] -= std::f64::consts::PI / 72.0;
+    let tray = frame_poses(&model, &start).last().unwrap().p;
+    let ob = first_clear(&model, &start, 0.06, |a| vec![BoxObstacle::axis_aligned(rotated_z(tray, a), [0.01, 0.01, 0.01])]);
+    let mut hit = vec![0.0; 7];
+    hit[0] = 1.0;
+    let desired = DesiredState::at_rest(start.clone());
+    let stalled = |restart: bool| {
+        let mut p = planner(&model, Method::Waitr, ob.clone());
+        p.settings.restart_from_centre = restart;
+        let runs = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        p.solver = Box::new(StallsOffCentre { real: OpenSolver::default(), runs: runs.clone() });
+        (p, runs)
+    };
+    let runs_of = |r: &std::sync::Arc<std::sync::atomic::AtomicUsize>| r.load(std::sync::atomic::Ordering::SeqCst);
+    let (p, runs) = stalled(true);
+    assert_eq!(p.problem(&desired, &end).unwrap().certify(&hit).unwrap_err().family, "collision", "the warm start must be rejected");
+    let out = p.plan_iteration(3, &desired, &end, &hit).unwrap();
+    let c = &out.certificate;
+    assert_eq!(c.decision, "plan", "{:?}", out.rejection);
+    assert_eq!((c.solver.restarts, c.solver.iterations > 7), (1, true), "{:?}", c.solver);
+    assert!(out.plan.is_some() && c.k.as_ref().is_some_and(|k| k != &hit));
+    assert!(check_certificates(std::slice::from_ref(c)) >= 128 * 6);
+    assert!(c.to_line().contains("\"restarts\":1"));
+    assert_eq!(runs_of(&runs), 2);
+    let (p, runs) = stalled(false);
+    let off = p.plan_iteration(3, &desired, &end, &hit).unwrap();
+    assert_eq!(runs_of(&runs), 1);
+    assert_eq!((off.certificate.decision.as_str(), off.certificate.solver.restarts), ("brake", 0));
+    assert_eq!(off.rejection.map(|r| r.family), Some("collision"));
+    assert!(!off.certificate.to_line().contains("restarts"), "no restarts, no field: the form of older certificates");
+}
+
 #[test]
 fn planner_objective_gradient_matches_finite_differences() {
     let start = DesiredState { q: vec![0.1, -0.4, 0.2, -1.4, 0.1, 0.4, 3.0], qd: vec![0.05; 7], qdd: vec![-0.02; 7] };

@@ -85,7 +85,7 @@ fn blank(model: &Model, start: &DesiredState, k: Option<Vec<f64>>, s: &PlanSetti
         contact: ContactRecord { mu_s: model.contact.mu_s.lo(), patch_radius: model.contact.patch_radius.lo(), normal_margin: 0.01 },
         obstacles,
         intervals,
-        solver: SolverRecord { name: "hand".into(), status: "test".into(), iterations: 0 },
+        solver: SolverRecord { name: "hand".into(), status: "test".into(), iterations: 0, restarts: 0 },
         timings: Timings { reach: 0.0, optimise: 0.0, total: 0.0 },
         digest: String::new(),
     }

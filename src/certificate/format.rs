@@ -126,8 +126,19 @@ pub struct ContactRecord {
 #[serde(deny_unknown_fields)]
 pub struct SolverRecord {
     pub name: String,
+    /// The last run's status.
     pub status: String,
+    /// Iterations of all runs.
     pub iterations: usize,
+    /// Runs after the first (`PlannerSettings::restart_from_centre`);
+    /// written only when not zero, so that certificates without restarts
+    /// keep the form (and digest) they had before the field existed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub restarts: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Wall-clock times of the iteration (s).

@@ -51,11 +51,18 @@ pub struct PlannerSettings {
     /// the same constraints, from the same sets. 0 or at most
     /// `reach.wrench_split`: off.
     pub coarse_wrench_split: usize,
+    /// When neither the solver's proposal nor the warm start is certified
+    /// and time is left, run the solver once more from the centre `k = 0`
+    /// of the parameter box (skipped when the warm start is the centre).
+    /// A warm start in a corner of the feasible set can stall the augmented
+    /// Lagrangian; the experiment's 7 braking iterations of `076546e` were
+    /// all such stalls, with most of `t_p` left.
+    pub restart_from_centre: bool,
 }
 
 impl PlannerSettings {
     pub fn for_model(model: &Model, method: Method) -> Self {
-        PlannerSettings { method, reach: ReachSettings { wrench: method == Method::Waitr, ..ReachSettings::for_model(model) }, normal_margin: 0.01, solver_margin: 1e-3, time_limit: None, coarse_wrench_split: 16 }
+        PlannerSettings { method, reach: ReachSettings { wrench: method == Method::Waitr, ..ReachSettings::for_model(model) }, normal_margin: 0.01, solver_margin: 1e-3, time_limit: None, coarse_wrench_split: 16, restart_from_centre: true }
     }
 }
 
@@ -166,16 +173,18 @@ impl<'a> Planner<'a> {
         let problem = self.problem(start, waypoint)?;
         let t_reach = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let outcome = if Instant::now() < deadline {
+        let mut outcome = if Instant::now() < deadline {
             self.solver.solve(&problem, warm, deadline)
         } else {
             SolverOutcome { k: warm.to_vec(), status: "timeout".into(), iterations: 0 }
         };
-        let t_opt = t1.elapsed().as_secs_f64();
+        let mut t_opt = t1.elapsed().as_secs_f64();
         // Acceptance: the rigorous re-check, within the time limit, of the
-        // solver's proposal and then of the warm start.
+        // solver's proposal and then of the warm start; failing both, of the
+        // proposal of a second run from the centre.
         let mut accepted = None;
         let mut rejection = None;
+        let mut restarts = 0;
         if Instant::now() < deadline {
             for cand in [&outcome.k, &warm.to_vec()] {
                 match problem.certify(cand) {
@@ -184,6 +193,20 @@ impl<'a> Planner<'a> {
                         break;
                     }
                     Err(r) => rejection = rejection.or(Some(r)),
+                }
+            }
+            let centre = vec![0.0; warm.len()];
+            if accepted.is_none() && self.settings.restart_from_centre && warm != centre.as_slice() && Instant::now() < deadline {
+                let t2 = Instant::now();
+                let again = self.solver.solve(&problem, &centre, deadline);
+                t_opt += t2.elapsed().as_secs_f64();
+                restarts = 1;
+                outcome = SolverOutcome { iterations: outcome.iterations + again.iterations, ..again };
+                if Instant::now() < deadline {
+                    match problem.certify(&outcome.k) {
+                        Ok(bounds) => accepted = Some((outcome.k.clone(), bounds)),
+                        Err(r) => rejection = Some(r),
+                    }
                 }
             }
             if Instant::now() >= deadline {
@@ -215,7 +238,7 @@ impl<'a> Planner<'a> {
             contact: ContactRecord { mu_s: self.model.contact.mu_s.lo(), patch_radius: self.model.contact.patch_radius.lo(), normal_margin: self.settings.normal_margin },
             obstacles: self.obstacles.clone(),
             intervals,
-            solver: SolverRecord { name: self.solver.name().into(), status: outcome.status.clone(), iterations: outcome.iterations },
+            solver: SolverRecord { name: self.solver.name().into(), status: outcome.status.clone(), iterations: outcome.iterations, restarts },
             timings: Timings { reach: t_reach, optimise: t_opt, total },
             digest: String::new(),
         }
