@@ -105,9 +105,10 @@ impl ReachSettings {
             // (reports/bench/reach.md); cap 150 at 1e-5 costs more and is looser.
             cutoff: 1e-4,
             tracking: true,
-            // Split 4 against 2 (examples/time_split.rs, reports/bench/reach.md,
-            // fifteenth session): planning iterations 0.85 of the time, force
-            // enclosures 1.3-2.7 % wider (split 2 against 1: 0.7-1.4 %).
+            // Split 4 against 2 (examples/time_split.rs, reports/bench/reach.md
+            // and planner.md, fifteenth session): WAITR's planning iterations
+            // 9-10 % shorter in the experiment, force enclosures 1.3-2.7 %
+            // wider (split 2 against 1: 0.55-0.7 of the time, 0.7-1.4 % wider).
             wrench_split: 4,
             wrench: true,
             input: true,
