@@ -195,10 +195,9 @@ impl<'a> Planner<'a> {
                     Err(r) => rejection = rejection.or(Some(r)),
                 }
             }
-            let centre = vec![0.0; warm.len()];
-            if accepted.is_none() && self.settings.restart_from_centre && warm != centre.as_slice() && Instant::now() < deadline {
+            if accepted.is_none() && self.settings.restart_from_centre && warm.iter().any(|&x| x != 0.0) && Instant::now() < deadline {
                 let t2 = Instant::now();
-                let again = self.solver.solve(&problem, &centre, deadline);
+                let again = self.solver.solve(&problem, &vec![0.0; warm.len()], deadline);
                 t_opt += t2.elapsed().as_secs_f64();
                 restarts = 1;
                 outcome = SolverOutcome { iterations: outcome.iterations + again.iterations, ..again };
