@@ -279,36 +279,61 @@ fn collision_pruning_and_start_overlap() {
 /// The collision set of an 8-interval rest iteration against one box per
 /// collision box, placed at `offset` from that box's swept centre.
 fn collision_set_beside_the_arm(offset: Vec3, half_extents: Vec3) -> waitr::constraints::CollisionSet {
+    collision_set_beside_the_arm_over(8, offset, half_extents)
+}
+
+/// [`collision_set_beside_the_arm`] over `n_t` intervals.
+fn collision_set_beside_the_arm_over(n_t: usize, offset: Vec3, half_extents: Vec3) -> waitr::constraints::CollisionSet {
     let model = builtin();
-    let reach = swept_sets(&model, &builtin_bounds(), &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), 8);
-    let centres: Vec<Vec3> = reach.intervals[4].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
+    let reach = swept_sets(&model, &builtin_bounds(), &DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]), n_t);
+    let centres: Vec<Vec3> = reach.intervals[n_t / 2].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
     let obstacles: Vec<BoxObstacle> = centres.iter().map(|c| BoxObstacle::axis_aligned([c[0] + offset[0], c[1] + offset[1], c[2] + offset[2]], half_extents)).collect();
     waitr::constraints::CollisionSet::new(reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles)
 }
 
 #[test]
 fn collision_set_max_agrees_with_individual_constraints() {
-    let set = collision_set_beside_the_arm([0.12, 0.0, 0.0], [0.03, 0.03, 0.03]);
-    assert!(!set.is_empty());
+    // Obstacles beside the swept boxes (every plan free), and on them (some
+    // collide), over 8 intervals (one part of the parallel scan) and over 32
+    // (three parts, combined).
+    let sets = [
+        (8, collision_set_beside_the_arm([0.12, 0.0, 0.0], [0.03, 0.03, 0.03])),
+        (8, collision_set_beside_the_arm([0.0, 0.02, 0.0], [0.02, 0.02, 0.02])),
+        (32, collision_set_beside_the_arm_over(32, [0.05, -0.04, 0.03], [0.03, 0.02, 0.04])),
+    ];
     let mut r = rng(8);
-    for _ in 0..50 {
-        let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
-        let mut g = vec![0.0; 7];
-        let m = set.eval_max(&k, &mut g);
-        // The same float as the first largest constraint evaluated alone,
-        // and its subgradient, bit for bit (the basis and the early exits of
-        // the facet scan change no value).
-        let (mut best, mut best_grad) = (f64::NEG_INFINITY, vec![0.0; 7]);
-        for c in set.groups.iter().flat_map(|g| g.constraints.iter()) {
-            let mut cg = vec![0.0; 7];
-            let v = c.eval(&k, &mut cg);
-            if v > best {
-                (best, best_grad) = (v, cg);
-            }
+    let (mut checked, mut bounded_out, mut colliding) = (0usize, 0usize, 0usize);
+    for (n_t, set) in &sets {
+        assert!(!set.is_empty());
+        if *n_t == 32 {
+            assert!(set.groups().len() > 256, "{} swept boxes: the scan must have three parts", set.groups().len());
         }
-        assert_eq!(m.to_bits(), best.to_bits(), "{m} vs {best}");
-        assert_eq!(g.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), best_grad.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "subgradient at the maximum");
+        for _ in 0..40 {
+            let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+            let mut g = vec![0.0; 7];
+            let (m, scanned) = set.eval_max_counted(&k, &mut g);
+            // The same float as the first largest constraint evaluated alone,
+            // and its subgradient, bit for bit (the basis, the axis bounds and
+            // the early exits of the facet scan change no value).
+            let (mut best, mut best_grad) = (f64::NEG_INFINITY, vec![0.0; 7]);
+            for c in set.groups().iter().flat_map(|g| g.constraints.iter()) {
+                let mut cg = vec![0.0; 7];
+                let v = c.eval(&k, &mut cg);
+                if v > best {
+                    (best, best_grad) = (v, cg);
+                }
+            }
+            assert_eq!(m.to_bits(), best.to_bits(), "{m} vs {best}");
+            assert_eq!(g.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), best_grad.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "subgradient at the maximum");
+            assert!(scanned >= 1 && scanned <= set.len());
+            checked += 1;
+            bounded_out += set.len() - scanned;
+            colliding += usize::from(m > 0.0);
+        }
     }
+    assert_eq!(checked, 120);
+    // The bound did its work, and some samples had the maximum in collision.
+    assert!(bounded_out > 0 && colliding > 0, "bounded out {bounded_out}, colliding {colliding}");
 }
 
 #[test]
@@ -319,7 +344,7 @@ fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
     let set = collision_set_beside_the_arm([0.1, -0.05, 0.0], [0.03, 0.02, 0.04]);
     let mut r = rng(9);
     let (mut checked, mut facets) = (0usize, 0usize);
-    for cons in set.groups.iter().map(|g| &g.constraints) {
+    for cons in set.groups().iter().map(|g| &g.constraints) {
         for c in cons {
             let normals: Vec<[f64; 3]> = c.facets().map(|(n, _)| n).collect();
             facets += normals.len();
@@ -364,17 +389,25 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let mut builder = waitr::constraints::BasisBuilder::new();
     let in_basis: Vec<Vec<_>> = reach.intervals.iter().map(|iv| iv.occupancy.iter().map(|o| builder.rebase([&o.center[0], &o.center[1], &o.center[2]])).collect()).collect();
     let basis = builder.finish();
+    // And all of them back to back, as `CollisionSet::eval_max` reads them.
+    let mut list = waitr::constraints::BasisPolysList::default();
+    in_basis.iter().flatten().for_each(|b| list.push(b));
+    assert_eq!(list.len(), in_basis.iter().map(Vec::len).sum::<usize>());
     let distinct: std::collections::HashSet<Vec<(u16, u8)>> = reach.intervals.iter().flat_map(|iv| iv.occupancy.iter()).flat_map(|o| o.center.iter()).flat_map(|p| p.terms().map(|(m, _)| m.to_vec())).collect();
     assert_eq!(basis.len(), distinct.len(), "one basis monomial per distinct monomial");
     for _ in 0..20 {
         let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.2) { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..1.0) }).collect();
         let pw = PowTable::new(&k);
         let basis_values = basis.values(&pw);
+        let mut entry = 0;
         for (iv, in_basis) in reach.intervals.iter().zip(&in_basis) {
             for (o, b) in iv.occupancy.iter().zip(in_basis) {
                 let over_basis = b.eval(&basis_values);
+                let from_list = list.eval(entry, &basis_values);
+                entry += 1;
                 for c in 0..3 {
                     assert_eq!(over_basis[c].to_bits(), o.center[c].eval_pw(&pw).to_bits(), "{} interval {} coordinate {c}, over the basis", o.link, o.interval);
+                    assert_eq!(from_list[c].to_bits(), over_basis[c].to_bits(), "{} interval {} coordinate {c}, from the list", o.link, o.interval);
                     values += 1;
                 }
                 shared_terms += b.len();

@@ -274,7 +274,7 @@ fn planner_objective_gradient_matches_finite_differences() {
 fn watch_every_row(problem: &mut waitr::planner::PlanningProblem) {
     problem.watched_contact = (0..problem.contact.len()).collect();
     problem.watched_limits = (0..problem.limits.len()).collect();
-    problem.watched_collision = problem.collision.groups.iter().map(|g| (0..g.constraints.len()).collect()).collect();
+    problem.watched_collision = problem.collision.groups().iter().map(|g| (0..g.constraints.len()).collect()).collect();
 }
 
 #[test]
@@ -303,7 +303,7 @@ fn planner_hides_only_rows_that_no_k_makes_active() {
         }
         row += 1;
     }
-    for (g, group) in problem.collision.groups.iter().enumerate() {
+    for (g, group) in problem.collision.groups().iter().enumerate() {
         for i in 0..group.constraints.len() {
             if !problem.watched_collision[g].contains(&i) {
                 hidden.push(("collision", row));

@@ -129,17 +129,73 @@ impl<const C: usize> BasisPolys<C> {
     /// If `values` is shorter than the basis these polynomials were
     /// rebased on.
     pub fn eval(&self, values: &[f64]) -> [f64; C] {
-        let mut acc = self.constant;
-        let mut start = 0usize;
-        for c in 0..C {
-            let end = self.ends[c] as usize;
-            for (&m, &g) in self.monomial[start..end].iter().zip(&self.coeffs[start..end]) {
-                acc[c] += g * values[m as usize];
-            }
-            start = end;
-        }
-        acc
+        let starts: [usize; C] = std::array::from_fn(|c| if c == 0 { 0 } else { self.ends[c - 1] as usize });
+        sum_terms(self.constant, starts, self.ends.map(|e| e as usize), &self.monomial, &self.coeffs, values)
     }
+}
+
+/// Many [`BasisPolys`] back to back in one allocation, so that evaluating
+/// all of them in order reads memory front to back.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BasisPolysList<const C: usize> {
+    constant: Vec<[f64; C]>,
+    /// Per entry, the end of each polynomial's terms in `monomial`/`coeffs`.
+    ends: Vec<[u32; C]>,
+    monomial: Vec<u32>,
+    coeffs: Vec<f64>,
+}
+
+impl<const C: usize> BasisPolysList<C> {
+    /// Appends a copy of `polys` as the next entry.
+    pub fn push(&mut self, polys: &BasisPolys<C>) {
+        let offset = u32::try_from(self.coeffs.len()).expect("BasisPolysList: more than 2^32 terms");
+        self.constant.push(polys.constant);
+        self.ends.push(polys.ends.map(|e| offset.checked_add(e).expect("BasisPolysList: more than 2^32 terms")));
+        self.monomial.extend_from_slice(&polys.monomial);
+        self.coeffs.extend_from_slice(&polys.coeffs);
+    }
+
+    pub fn len(&self) -> usize {
+        self.constant.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.constant.is_empty()
+    }
+
+    /// Entry `i`'s values: the floats of its [`BasisPolys::eval`].
+    ///
+    /// # Panics
+    /// If `i` is out of range or `values` is shorter than the basis.
+    pub fn eval(&self, i: usize, values: &[f64]) -> [f64; C] {
+        let begin = if i == 0 { 0 } else { self.ends[i - 1][C - 1] as usize };
+        let ends = self.ends[i].map(|e| e as usize);
+        let starts: [usize; C] = std::array::from_fn(|c| if c == 0 { begin } else { ends[c - 1] });
+        sum_terms(self.constant[i], starts, ends, &self.monomial, &self.coeffs, values)
+    }
+}
+
+/// `constant[c] + Σ coeffs[t] · values[monomial[t]]` over `t ∈ starts[c]..ends[c]`,
+/// added in that order for each `c`. The `C` sums step side by side: each is
+/// a chain of dependent additions, and interleaving them lets one's addition
+/// run while another's waits.
+#[inline]
+fn sum_terms<const C: usize>(constant: [f64; C], starts: [usize; C], ends: [usize; C], monomial: &[u32], coeffs: &[f64], values: &[f64]) -> [f64; C] {
+    let mut acc = constant;
+    let common = (0..C).map(|c| ends[c] - starts[c]).min().unwrap_or(0);
+    let heads: [(&[u32], &[f64]); C] = std::array::from_fn(|c| (&monomial[starts[c]..starts[c] + common], &coeffs[starts[c]..starts[c] + common]));
+    for i in 0..common {
+        for (a, (m, g)) in acc.iter_mut().zip(&heads) {
+            *a += g[i] * values[m[i] as usize];
+        }
+    }
+    for c in 0..C {
+        let tail = starts[c] + common..ends[c];
+        for (&m, &g) in monomial[tail.clone()].iter().zip(&coeffs[tail]) {
+            acc[c] += g * values[m as usize];
+        }
+    }
+    acc
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! `h(k) = −max_n (|n·(P(k) − c_O)| − d_n) < 0`, with its subgradient.
 //! Proof: `proofs/collision_constraints.md`.
 
-use crate::constraints::{BasisBuilder, BasisPolys, MonomialBasis};
+use crate::constraints::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
 use crate::interval::round::{add_up, add_up_nonneg};
 use crate::interval::Interval;
 use crate::reach::Occupancy;
@@ -139,6 +139,11 @@ pub struct CollisionConstraint {
     /// outward rounding is symmetric), and the first of equal maxima is the
     /// active facet either way.
     facets: Facets,
+    /// `d_n` of the facets whose normals are the coordinate axes
+    /// (`±e_x, ±e_y, ±e_z`, always stored), per axis: their excesses
+    /// `|rel_c| − d` are the box-to-box gaps, which bound `h` from above
+    /// ([`AxisScreen`]).
+    axis_offsets: [f64; 3],
 }
 
 /// Facets stored column by column (`n_x`, `n_y`, `n_z`, `d`, each
@@ -372,9 +377,18 @@ impl CollisionConstraint {
             let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
             seen.insert(n.map(|x| (sign * x + 0.0).to_bits()))
         });
+        // The axes were appended, so each is stored, or an earlier equal
+        // normal (up to sign and signed zeros) is.
+        // The axes were appended, so each is stored, or an earlier normal
+        // equal to it up to sign and signed zeros is.
+        let axes: [usize; 3] = std::array::from_fn(|c| {
+            let is_axis = |n: &Vec3| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0;
+            normals.iter().position(is_axis).expect("every axis is a stored normal")
+        });
         let d = facet_offsets(&normals, &gens);
+        let axis_offsets = axes.map(|i| d[i]);
         let facets: Vec<(Vec3, f64)> = normals.into_iter().zip(d).collect();
-        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets: Facets::from_rows(&facets) }
+        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets: Facets::from_rows(&facets), axis_offsets }
     }
 
     /// `h(k)` and a subgradient (floating point, for the optimiser): negative
@@ -429,9 +443,16 @@ impl CollisionConstraint {
 /// that each box's centre polynomial is evaluated once per `k`.
 #[derive(Clone, Debug, Default)]
 pub struct CollisionSet {
-    pub groups: Vec<CollisionGroup>,
+    groups: Vec<CollisionGroup>,
     /// The monomials of every group's centre, each formed once per `k`.
-    pub basis: MonomialBasis,
+    basis: MonomialBasis,
+    /// What [`CollisionSet::eval_max`] reads of every constraint, in group
+    /// order and in one allocation each: the groups' `centre_in_basis`, and
+    /// each constraint's [`AxisScreen`] (group `g`'s at
+    /// `screen_ends[g − 1]..screen_ends[g]`).
+    centres: BasisPolysList<3>,
+    screens: Vec<AxisScreen>,
+    screen_ends: Vec<u32>,
 }
 
 /// One swept box: its centre polynomials and the constraints against it.
@@ -442,6 +463,34 @@ pub struct CollisionGroup {
     /// floats as `centre[c].eval_pw`).
     pub centre_in_basis: BasisPolys<3>,
     pub constraints: Vec<CollisionConstraint>,
+}
+
+/// The obstacle centre and axis offsets of one constraint: at a swept
+/// centre `p`, with `rel = p − o`, its excess over the axis facets
+/// `max_c (|rel_c| − d_c)` is that of the facet scan (for a normal `±e_c`
+/// the scan's `n·rel` is exactly `±rel_c`: one exact product and two signed
+/// zeros), so `u = −max_c (|rel_c| − d_c) ≥ h`.
+#[derive(Clone, Copy, Debug)]
+struct AxisScreen {
+    obstacle_center: Vec3,
+    axis_offsets: [f64; 3],
+}
+
+impl AxisScreen {
+    /// `rel = p − o` and the upper bound `u ≥ h` at the swept centre `p`.
+    #[inline]
+    fn bound(&self, p: &Vec3) -> (Vec3, f64) {
+        let rel: Vec3 = std::array::from_fn(|c| p[c] - self.obstacle_center[c]);
+        let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
+            let v = rel[c].abs() - self.axis_offsets[c];
+            if v > m {
+                v
+            } else {
+                m
+            }
+        });
+        (rel, -excess)
+    }
 }
 
 impl CollisionGroup {
@@ -471,8 +520,21 @@ impl CollisionSet {
         let groups = kept
             .into_iter()
             .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
-            .collect();
-        CollisionSet { groups, basis: builder.finish() }
+            .collect::<Vec<_>>();
+        let mut centres = BasisPolysList::default();
+        let (mut screens, mut screen_ends) = (Vec::new(), Vec::with_capacity(groups.len()));
+        for g in &groups {
+            centres.push(&g.centre_in_basis);
+            screens.extend(g.constraints.iter().map(|c| AxisScreen { obstacle_center: c.obstacle_center, axis_offsets: c.axis_offsets }));
+            screen_ends.push(u32::try_from(screens.len()).expect("CollisionSet: more than 2^32 constraints"));
+        }
+        CollisionSet { groups, basis: builder.finish(), centres, screens, screen_ends }
+    }
+
+    /// The swept boxes with constraints, each with its constraints (read
+    /// only: [`CollisionSet::eval_max`] keeps copies of what it reads).
+    pub fn groups(&self) -> &[CollisionGroup] {
+        &self.groups
     }
 
     /// The basis's monomials at the table's `k`, for
@@ -492,31 +554,42 @@ impl CollisionSet {
     /// The largest `h(k)` over all constraints and its subgradient
     /// (floating point; `< 0` means every swept box misses every obstacle).
     ///
+    /// Bound first, then scan. Each constraint's axis facets give an upper
+    /// bound `u ≥ h` (three facets of its own scan). The constraint with the
+    /// largest `u` is scanned in full; its value `T` is a value the maximum
+    /// reaches or exceeds. Every constraint with `u < T` is then below the
+    /// maximum and is not scanned; the others are, each scan stopping as
+    /// soon as it shows `h < T` or `h` at most the largest so far. A scan
+    /// that stopped is never compared, so every value compared is exact, and
+    /// the result is the first largest constraint in group order, the float
+    /// of [`CollisionConstraint::eval`] (test
+    /// `collision_set_max_agrees_with_individual_constraints`).
+    ///
     /// The swept boxes are scanned in parallel. Each part keeps its first
     /// largest value; two parts combine to the larger, the earlier on a tie.
-    /// So the value and the constraint chosen (the first largest in group
-    /// order) do not depend on how the work is split.
+    /// So the value and the constraint chosen do not depend on how the work
+    /// is split.
     pub fn eval_max(&self, k: &[f64], grad: &mut [f64]) -> f64 {
+        self.eval_max_counted(k, grad).0
+    }
+
+    /// [`CollisionSet::eval_max`] and how many constraints it scanned
+    /// beyond their axis facets (the rest were bounded out).
+    pub fn eval_max_counted(&self, k: &[f64], grad: &mut [f64]) -> (f64, usize) {
         use rayon::prelude::*;
-        type Best = (f64, Option<(usize, usize, Vec3)>);
         let pw = crate::constraints::PowTable::new(k);
         let values = self.basis_values(&pw);
-        let scan = |(mut best, mut arg): Best, (gi, group): (usize, &CollisionGroup)| -> Best {
-            let p: Vec3 = group.centre_at(&values);
-            for (ci, con) in group.constraints.iter().enumerate() {
-                let rel: Vec3 = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
-                // h = −max_n (|n·rel| − d): the constraint value of this pair;
-                // once one facet reaches −best, h ≤ best and the pair cannot win.
-                let m = con.max_excess(&rel, -best);
-                if -m > best {
-                    best = -m;
-                    arg = Some((gi, ci, rel));
-                }
-            }
-            (best, arg)
-        };
-        let earlier_on_ties = |a: Best, b: Best| if b.0 > a.0 { b } else { a };
-        let (best, arg) = self.groups.par_iter().enumerate().with_min_len(64).fold(|| (f64::NEG_INFINITY, None), scan).reduce(|| (f64::NEG_INFINITY, None), earlier_on_ties);
+        let earlier_on_ties = |a: PartBest, b: PartBest| if b.0 > a.0 { b } else { a };
+        let (best, arg, scanned) = self
+            .groups
+            .par_chunks(GROUPS_PER_PART)
+            .enumerate()
+            .map(|(part, groups)| self.part_max(part * GROUPS_PER_PART, groups, &values))
+            .reduce(|| (f64::NEG_INFINITY, None, 0), |a, b| {
+                let n = a.2 + b.2;
+                let (v, arg, _) = earlier_on_ties(a, b);
+                (v, arg, n)
+            });
         grad.iter_mut().for_each(|g| *g = 0.0);
         if let Some((gi, ci, rel)) = arg {
             let group = &self.groups[gi];
@@ -525,9 +598,54 @@ impl CollisionSet {
                 group.centre[c].add_grad_pw(&pw, -dir[c], grad);
             }
         }
-        best
+        (best, scanned)
+    }
+
+    /// The first largest constraint among `groups` (the set's groups from
+    /// index `first` on), bound first, then scanned, as [`CollisionSet::eval_max`]
+    /// says; and how many constraints were scanned beyond their axis facets.
+    fn part_max(&self, first: usize, groups: &[CollisionGroup], values: &[f64]) -> PartBest {
+        // Every constraint's offset from its obstacle and its axis bound `u ≥ h`.
+        let mut bounded: Vec<(f64, usize, usize, Vec3)> = Vec::with_capacity(groups.iter().map(|g| g.constraints.len()).sum());
+        for gi in first..first + groups.len() {
+            // The floats of `groups[gi].centre_at(values)`.
+            let p: Vec3 = self.centres.eval(gi, values);
+            let begin = if gi == 0 { 0 } else { self.screen_ends[gi - 1] as usize };
+            for (ci, screen) in self.screens[begin..self.screen_ends[gi] as usize].iter().enumerate() {
+                let (rel, u) = screen.bound(&p);
+                bounded.push((u, gi, ci, rel));
+            }
+        }
+        let seed = bounded.iter().fold(None::<&(f64, usize, usize, Vec3)>, |m, b| if m.is_none_or(|m| b.0 > m.0) { Some(b) } else { m });
+        // `T`, the seed's value (−∞ when there is none or it is NaN: then
+        // nothing is bounded out).
+        let floor = seed.map_or(f64::NEG_INFINITY, |&(_, gi, ci, rel)| -self.groups[gi].constraints[ci].max_excess(&rel, f64::INFINITY));
+        let floor = if floor.is_nan() { f64::NEG_INFINITY } else { floor };
+        // A scan reaching `cut` has shown `max excess > −T`, i.e. `h < T`.
+        let cut = crate::interval::round::up(-floor);
+        let (mut best, mut arg, mut scanned) = (f64::NEG_INFINITY, None, 0);
+        for &(u, gi, ci, rel) in &bounded {
+            if u < floor {
+                continue;
+            }
+            scanned += 1;
+            // h = −max_n (|n·rel| − d): once one facet reaches −best, h ≤ best
+            // and the pair cannot win; once one reaches `cut`, h < T.
+            let m = self.groups[gi].constraints[ci].max_excess(&rel, (-best).min(cut));
+            if m < cut && -m > best {
+                best = -m;
+                arg = Some((gi, ci, rel));
+            }
+        }
+        (best, arg, scanned)
     }
 }
+
+/// Swept boxes per part of [`CollisionSet::eval_max`]'s parallel scan.
+const GROUPS_PER_PART: usize = 128;
+
+/// A part's largest value, where it is, and how many constraints it scanned.
+type PartBest = (f64, Option<(usize, usize, Vec3)>, usize);
 
 #[cfg(test)]
 mod tests {
@@ -586,7 +704,7 @@ mod tests {
                 rows.push(row);
             }
             let rel: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.03) { special[r.gen_range(0..special.len())] } else if r.gen_bool(0.1) { 0.0 } else { r.gen_range(-1.0..1.0) });
-            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows) };
+            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
             let (want, got) = (single_pass(&rows, &rel), con.active_facet(&rel));
             assert_eq!(got.0.to_bits(), want.0.to_bits(), "value, {rows:?} at {rel:?}");
             assert_eq!(got.1.map(f64::to_bits), want.1.map(f64::to_bits), "direction, {rows:?} at {rel:?}");
@@ -595,6 +713,53 @@ mod tests {
             checked += 1;
         }
         assert!(checked == 20_000 && ties > 1_000, "{ties} of {checked} facet sets had tied maxima");
+    }
+
+    /// The axis screen's bound is the scan's own excess over the stored
+    /// axis facets, bit for bit, so it is never below the constraint's value:
+    /// random swept boxes (some generators on an axis, so an axis normal may
+    /// come first as a cross product, with signed zeros) against axis-aligned
+    /// and rotated obstacles.
+    #[test]
+    fn axis_screen_is_the_scan_over_the_axis_facets() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let (mut checked, mut binding) = (0usize, 0usize);
+        for _ in 0..300 {
+            let gens: Vec<Vec3> = (0..r.gen_range(0..8))
+                .map(|_| {
+                    let mut g: Vec3 = std::array::from_fn(|_| r.gen_range(-0.05..0.05));
+                    if r.gen_bool(0.3) {
+                        let keep = r.gen_range(0..3);
+                        (0..3).filter(|&c| c != keep).for_each(|c| g[c] = if r.gen_bool(0.5) { 0.0 } else { -0.0 });
+                    }
+                    g
+                })
+                .collect();
+            let occ = Occupancy { link: String::new(), interval: 0, center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), generators: gens };
+            let half = std::array::from_fn(|_| r.gen_range(0.005..0.05));
+            let mut obstacle = BoxObstacle::axis_aligned(std::array::from_fn(|_| r.gen_range(-0.2..0.2)), half);
+            if r.gen_bool(0.5) {
+                obstacle.rotation = random_rotation(&mut r);
+            }
+            let con = CollisionConstraint::new(&occ, &obstacle);
+            let screen = AxisScreen { obstacle_center: con.obstacle_center, axis_offsets: con.axis_offsets };
+            for _ in 0..10 {
+                let p: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.05) { 0.0 } else { r.gen_range(-0.3..0.3) });
+                let (rel, u) = screen.bound(&p);
+                let scan_over_axes = con
+                    .facets()
+                    .filter(|(n, _)| (0..3).any(|c| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0))
+                    .map(|(n, d)| (n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2]).abs() - d)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(u.to_bits(), (-scan_over_axes).to_bits(), "{rel:?}");
+                let h = -con.max_excess(&rel, f64::INFINITY);
+                assert!(u >= h, "bound {u} below the value {h}");
+                binding += usize::from(u == h);
+                checked += 1;
+            }
+        }
+        // Often an axis facet is the active one (the bound is then exact).
+        assert!(checked == 3_000 && binding > 300, "{binding} of {checked}");
     }
 
     #[test]

@@ -178,7 +178,7 @@ impl PlanningProblem {
     pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
         let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
         let watched_limits = (0..limits.len()).filter(|&i| !limit_never_active(&limits[i], solver_margin)).collect();
-        let watched_collision = collision.groups.iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
+        let watched_collision = collision.groups().iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
         PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision }
     }
 
@@ -252,7 +252,7 @@ impl PlanningProblem {
 
     /// The row blocks in row order.
     fn blocks(&self) -> Vec<Block> {
-        let mut out = Vec::with_capacity(self.watched_contact.len() + 1 + self.collision.groups.len());
+        let mut out = Vec::with_capacity(self.watched_contact.len() + 1 + self.collision.groups().len());
         let mut row = 0;
         for &i in &self.watched_contact {
             out.push(Block { kind: BlockKind::Contact(i), rows: row..row + 3 });
@@ -306,7 +306,7 @@ impl PlanningProblem {
                 }
             }
             BlockKind::Collision(g) => {
-                let (group, watched) = (&self.collision.groups[g], &self.watched_collision[g]);
+                let (group, watched) = (&self.collision.groups()[g], &self.watched_collision[g]);
                 let any = (0..watched.len()).any(&wants);
                 // The swept box's centre and its Jacobian, once per box.
                 let p: [f64; 3] = group.centre_at(&at.centres);
@@ -365,7 +365,7 @@ impl PlanningProblem {
         };
         // The bounds are evaluated in parallel, then folded in order.
         let contact: Vec<_> = self.contact.par_iter().map(|c| c.sound_upper(k)).collect();
-        let collision: Vec<Vec<f64>> = self.collision.groups.par_iter().map(|g| g.constraints.iter().map(|con| con.sound_upper(k)).collect()).collect();
+        let collision: Vec<Vec<f64>> = self.collision.groups().par_iter().map(|g| g.constraints.iter().map(|con| con.sound_upper(k)).collect()).collect();
         for (c, v) in self.contact.iter().zip(contact) {
             let ib = &mut out[c.interval];
             ib.t = [c.t.lo(), c.t.hi()];
@@ -382,7 +382,7 @@ impl PlanningProblem {
                 LimitKind::Torque => raise(&mut ib.torque, v),
             }
         }
-        for (group, uppers) in self.collision.groups.iter().zip(collision) {
+        for (group, uppers) in self.collision.groups().iter().zip(collision) {
             for (con, u) in group.constraints.iter().zip(uppers) {
                 raise(&mut out[con.interval].collision, u);
             }
