@@ -44,8 +44,8 @@ fn collision(c: &mut Criterion) {
     eprintln!("collision constraints kept after pruning: {} of {}", cons.len(), 10 * 11 * 128);
     let k = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
     let set = waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
-    let scanned = set.eval_max_counted(&k, &mut [0.0; 7]).1;
-    eprintln!("collision set at k: {scanned} of {} constraints scanned beyond their axis facets", set.len());
+    let work = set.eval_max_counted(&k, &mut [0.0; 7]).1;
+    eprintln!("collision set at k: {} of {} centres summed, {} of {} constraints scanned", work.centres, set.groups().len(), work.scanned, set.len());
     c.bench_function("collision set: max over all kept constraints + subgradient at one k", |b| {
         b.iter(|| {
             let mut g = vec![0.0; 7];

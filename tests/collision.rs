@@ -302,7 +302,7 @@ fn collision_set_max_agrees_with_individual_constraints() {
         (32, collision_set_beside_the_arm_over(32, [0.05, -0.04, 0.03], [0.03, 0.02, 0.04])),
     ];
     let mut r = rng(8);
-    let (mut checked, mut bounded_out, mut colliding) = (0usize, 0usize, 0usize);
+    let (mut checked, mut bounded_out, mut colliding, mut summed, mut groups) = (0usize, 0usize, 0usize, 0usize, 0usize);
     for (n_t, set) in &sets {
         assert!(!set.is_empty());
         if *n_t == 32 {
@@ -311,7 +311,10 @@ fn collision_set_max_agrees_with_individual_constraints() {
         for _ in 0..40 {
             let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
             let mut g = vec![0.0; 7];
-            let (m, scanned) = set.eval_max_counted(&k, &mut g);
+            let (m, work) = set.eval_max_counted(&k, &mut g);
+            let scanned = work.scanned;
+            assert!(work.centres >= 1 && work.centres <= set.groups().len() + 8, "{work:?}");
+            summed += work.centres;
             // The same float as the first largest constraint evaluated alone,
             // and its subgradient, bit for bit (the basis, the axis bounds and
             // the early exits of the facet scan change no value).
@@ -329,11 +332,14 @@ fn collision_set_max_agrees_with_individual_constraints() {
             checked += 1;
             bounded_out += set.len() - scanned;
             colliding += usize::from(m > 0.0);
+            groups += set.groups().len();
         }
     }
     assert_eq!(checked, 120);
     // The bound did its work, and some samples had the maximum in collision.
     assert!(bounded_out > 0 && colliding > 0, "bounded out {bounded_out}, colliding {colliding}");
+    // And most centres were bounded from their linear terms, never summed.
+    assert!(summed < groups / 2, "{summed} of {groups} centres summed");
 }
 
 #[test]

@@ -453,6 +453,72 @@ pub struct CollisionSet {
     centres: BasisPolysList<3>,
     screens: Vec<AxisScreen>,
     screen_ends: Vec<u32>,
+    /// Each group's centre in brief ([`CentreBriefs`]), or none when some
+    /// monomial has a power the table does not hold (its value could then
+    /// leave `[−1, 1]`).
+    briefs: Option<CentreBriefs>,
+}
+
+/// Each swept centre's constant and linear terms, and a radius that the
+/// float centre of [`BasisPolys::eval`] never leaves around them at any `k`
+/// in `[−1, 1]^n`: `|p_fl − p̂_fl| ≤ R` with
+/// `R = Σ_{nonlinear} |g| + (γ_{N+1} + γ_{n+1}) (|c| + Σ |g|)` (rounded up),
+/// where `p̂_fl` is the float of `c + Σ_j a_j k_j` summed in `j` order and
+/// `N` the number of terms. Why: every monomial's float lies in `[−1, 1]`
+/// (products of factors in `[−1, 1]`, rounded to nearest), a linear one's
+/// is `k_j` exactly; the nonlinear terms add at most their magnitudes; and
+/// the two sums' roundings are bounded by Higham's `γ` (Lemma 3.1).
+#[derive(Clone, Debug, Default)]
+struct CentreBriefs {
+    vars: usize,
+    /// Per swept box and coordinate, `vars + 2` floats:
+    /// `c, a_0, …, a_{n−1}, R`.
+    rows: Vec<f64>,
+}
+
+impl CentreBriefs {
+    fn new(vars: usize) -> Self {
+        CentreBriefs { vars, rows: Vec::new() }
+    }
+
+    /// Appends the brief of one swept box's centre.
+    fn push(&mut self, polys: [&crate::constraints::KPoly; 3]) {
+        use crate::interval::round::{gamma_up, mul_up_nonneg};
+        let vars = self.vars;
+        for p in polys {
+            let row = self.rows.len();
+            self.rows.push(p.constant);
+            self.rows.extend(std::iter::repeat_n(0.0, vars + 1));
+            let (mut tail, mut all, mut terms) = (0.0, p.constant.abs(), 0usize);
+            let mut seen = vec![false; vars];
+            for (factors, g) in p.terms() {
+                terms += 1;
+                all = add_up_nonneg(all, g.abs());
+                match factors {
+                    [(j, 1)] if !seen[*j as usize] => {
+                        seen[*j as usize] = true;
+                        self.rows[row + 1 + *j as usize] = g;
+                    }
+                    _ => tail = add_up_nonneg(tail, g.abs()),
+                }
+            }
+            let gammas = add_up_nonneg(gamma_up(terms + 1), gamma_up(vars + 1));
+            self.rows[row + vars + 1] = add_up_nonneg(tail, mul_up_nonneg(gammas, all));
+        }
+    }
+
+    /// `[lo, hi]` per coordinate, holding swept box `g`'s float centre at
+    /// this `k` (`|k_j| ≤ 1`, at least `vars` entries).
+    #[inline]
+    fn enclosure(&self, g: usize, k: &[f64]) -> [(f64, f64); 3] {
+        use crate::interval::round::{add_up, sub_down};
+        let width = self.vars + 2;
+        std::array::from_fn(|c| {
+            let row = &self.rows[(3 * g + c) * width..(3 * g + c + 1) * width];
+            let mid = row[1..=self.vars].iter().zip(k).fold(row[0], |acc, (a, x)| acc + a * x);
+            (sub_down(mid, row[width - 1]), add_up(mid, row[width - 1]))
+        })
+    }
 }
 
 /// One swept box: its centre polynomials and the constraints against it.
@@ -491,6 +557,31 @@ impl AxisScreen {
         });
         (rel, -excess)
     }
+
+    /// An upper bound of [`AxisScreen::bound`]'s `u` at every centre in the
+    /// boxes `[lo_c, hi_c]`: its float steps are monotone, so
+    /// `fl(p_c − o_c)` lies between `fl(lo_c − o_c)` and `fl(hi_c − o_c)`,
+    /// and `fl(|·| − d)` is at least that of the smallest magnitude there.
+    #[inline]
+    fn bound_over(&self, boxes: &[(f64, f64); 3]) -> f64 {
+        let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
+            let (lo, hi) = (boxes[c].0 - self.obstacle_center[c], boxes[c].1 - self.obstacle_center[c]);
+            let least = if lo > 0.0 {
+                lo
+            } else if hi < 0.0 {
+                -hi
+            } else {
+                0.0
+            };
+            let v = least - self.axis_offsets[c];
+            if v > m {
+                v
+            } else {
+                m
+            }
+        });
+        -excess
+    }
 }
 
 impl CollisionGroup {
@@ -528,7 +619,14 @@ impl CollisionSet {
             screens.extend(g.constraints.iter().map(|c| AxisScreen { obstacle_center: c.obstacle_center, axis_offsets: c.axis_offsets }));
             screen_ends.push(u32::try_from(screens.len()).expect("CollisionSet: more than 2^32 constraints"));
         }
-        CollisionSet { groups, basis: builder.finish(), centres, screens, screen_ends }
+        let vars = groups.iter().flat_map(|g| g.centre.iter()).flat_map(|p| p.terms()).flat_map(|(f, _)| f.iter()).map(|&(j, _)| j as usize + 1).max().unwrap_or(0);
+        let in_table = groups.iter().flat_map(|g| g.centre.iter()).flat_map(|p| p.terms()).all(|(f, _)| f.iter().all(|&(_, e)| e as usize <= crate::constraints::PowTable::DEGREE));
+        let briefs = in_table.then(|| {
+            let mut b = CentreBriefs::new(vars);
+            groups.iter().for_each(|g| b.push([&g.centre[0], &g.centre[1], &g.centre[2]]));
+            b
+        });
+        CollisionSet { groups, basis: builder.finish(), centres, screens, screen_ends, briefs }
     }
 
     /// The swept boxes with constraints, each with its constraints (read
@@ -554,15 +652,20 @@ impl CollisionSet {
     /// The largest `h(k)` over all constraints and its subgradient
     /// (floating point; `< 0` means every swept box misses every obstacle).
     ///
-    /// Bound first, then scan. Each constraint's axis facets give an upper
-    /// bound `u ≥ h` (three facets of its own scan). The constraint with the
-    /// largest `u` is scanned in full; its value `T` is a value the maximum
-    /// reaches or exceeds. Every constraint with `u < T` is then below the
-    /// maximum and is not scanned; the others are, each scan stopping as
-    /// soon as it shows `h < T` or `h` at most the largest so far. A scan
-    /// that stopped is never compared, so every value compared is exact, and
-    /// the result is the first largest constraint in group order, the float
-    /// of [`CollisionConstraint::eval`] (test
+    /// Bound first, then scan. Each constraint gets an upper bound
+    /// `u₀ ≥ h`: its axis facets' excess (three facets of its own scan) over
+    /// an enclosure of its swept centre from the centre's constant and
+    /// linear terms ([`CentreBriefs`]), so that most centres are never summed
+    /// in full. The constraint with the largest `u₀` is scanned in full; its
+    /// value `T` is a value the maximum reaches or exceeds. Every constraint
+    /// with `u₀ < T`, or below a value already found before it, is not the
+    /// first largest and is passed over. For the others the centre is
+    /// summed, the axis bound `u` at it is tested the same way, and then the
+    /// facets are scanned, each scan stopping as soon as it shows `h < T` or
+    /// `h` at most the largest so far. A scan that stopped is never
+    /// compared, so every value compared is exact, and the result is the
+    /// first largest constraint in group order, the float of
+    /// [`CollisionConstraint::eval`] (test
     /// `collision_set_max_agrees_with_individual_constraints`).
     ///
     /// The swept boxes are scanned in parallel. Each part keeps its first
@@ -573,22 +676,21 @@ impl CollisionSet {
         self.eval_max_counted(k, grad).0
     }
 
-    /// [`CollisionSet::eval_max`] and how many constraints it scanned
-    /// beyond their axis facets (the rest were bounded out).
-    pub fn eval_max_counted(&self, k: &[f64], grad: &mut [f64]) -> (f64, usize) {
+    /// [`CollisionSet::eval_max`] and the work it did.
+    pub fn eval_max_counted(&self, k: &[f64], grad: &mut [f64]) -> (f64, MaxWork) {
         use rayon::prelude::*;
         let pw = crate::constraints::PowTable::new(k);
         let values = self.basis_values(&pw);
         let earlier_on_ties = |a: PartBest, b: PartBest| if b.0 > a.0 { b } else { a };
-        let (best, arg, scanned) = self
+        let (best, arg, work) = self
             .groups
             .par_chunks(GROUPS_PER_PART)
             .enumerate()
-            .map(|(part, groups)| self.part_max(part * GROUPS_PER_PART, groups, &values))
-            .reduce(|| (f64::NEG_INFINITY, None, 0), |a, b| {
-                let n = a.2 + b.2;
+            .map(|(part, groups)| self.part_max(part * GROUPS_PER_PART, groups.len(), k, &values))
+            .reduce(|| (f64::NEG_INFINITY, None, MaxWork::default()), |a, b| {
+                let work = MaxWork { centres: a.2.centres + b.2.centres, scanned: a.2.scanned + b.2.scanned };
                 let (v, arg, _) = earlier_on_ties(a, b);
-                (v, arg, n)
+                (v, arg, work)
             });
         grad.iter_mut().for_each(|g| *g = 0.0);
         if let Some((gi, ci, rel)) = arg {
@@ -598,37 +700,68 @@ impl CollisionSet {
                 group.centre[c].add_grad_pw(&pw, -dir[c], grad);
             }
         }
-        (best, scanned)
+        (best, work)
     }
 
-    /// The first largest constraint among `groups` (the set's groups from
-    /// index `first` on), bound first, then scanned, as [`CollisionSet::eval_max`]
-    /// says; and how many constraints were scanned beyond their axis facets.
-    fn part_max(&self, first: usize, groups: &[CollisionGroup], values: &[f64]) -> PartBest {
-        // Every constraint's offset from its obstacle and its axis bound `u ≥ h`.
-        let mut bounded: Vec<(f64, usize, usize, Vec3)> = Vec::with_capacity(groups.iter().map(|g| g.constraints.len()).sum());
-        for gi in first..first + groups.len() {
-            // The floats of `groups[gi].centre_at(values)`.
-            let p: Vec3 = self.centres.eval(gi, values);
-            let begin = if gi == 0 { 0 } else { self.screen_ends[gi - 1] as usize };
-            for (ci, screen) in self.screens[begin..self.screen_ends[gi] as usize].iter().enumerate() {
-                let (rel, u) = screen.bound(&p);
-                bounded.push((u, gi, ci, rel));
+    /// The first largest constraint among the `count` groups from `first`
+    /// on, bound first, then scanned, as [`CollisionSet::eval_max`] says;
+    /// and the work done.
+    fn part_max(&self, first: usize, count: usize, k: &[f64], values: &[f64]) -> PartBest {
+        let groups = first..first + count;
+        let screens = |gi: usize| &self.screens[if gi == 0 { 0 } else { self.screen_ends[gi - 1] as usize }..self.screen_ends[gi] as usize];
+        // The float centre of group `gi` (that of `centre_at`), counted.
+        let summed = std::cell::Cell::new(0usize);
+        let centre = |gi: usize| -> Vec3 {
+            summed.set(summed.get() + 1);
+            self.centres.eval(gi, values)
+        };
+        // A bound `u₀ ≥ u ≥ h` per constraint: from each centre's brief when
+        // `k` is in the box, else from the centre itself (`u₀ = u`).
+        let briefs = self.briefs.as_ref().filter(|b| k.len() >= b.vars && k.iter().all(|x| x.abs() <= 1.0));
+        let mut bounded: Vec<(f64, usize, usize)> = Vec::with_capacity(groups.clone().map(|gi| screens(gi).len()).sum());
+        for gi in groups.clone() {
+            match briefs {
+                Some(b) => {
+                    let boxes = b.enclosure(gi, k);
+                    bounded.extend(screens(gi).iter().enumerate().map(|(ci, s)| (s.bound_over(&boxes), gi, ci)));
+                }
+                None => {
+                    let p = centre(gi);
+                    bounded.extend(screens(gi).iter().enumerate().map(|(ci, s)| (s.bound(&p).1, gi, ci)));
+                }
             }
         }
-        let seed = bounded.iter().fold(None::<&(f64, usize, usize, Vec3)>, |m, b| if m.is_none_or(|m| b.0 > m.0) { Some(b) } else { m });
+        let seed = bounded.iter().fold(None::<&(f64, usize, usize)>, |m, b| if m.is_none_or(|m| b.0 > m.0) { Some(b) } else { m });
         // `T`, the seed's value (−∞ when there is none or it is NaN: then
         // nothing is bounded out).
-        let floor = seed.map_or(f64::NEG_INFINITY, |&(_, gi, ci, rel)| -self.groups[gi].constraints[ci].max_excess(&rel, f64::INFINITY));
+        let floor = seed.map_or(f64::NEG_INFINITY, |&(_, gi, ci)| {
+            let rel = screens(gi)[ci].bound(&centre(gi)).0;
+            -self.groups[gi].constraints[ci].max_excess(&rel, f64::INFINITY)
+        });
         let floor = if floor.is_nan() { f64::NEG_INFINITY } else { floor };
         // A scan reaching `cut` has shown `max excess > −T`, i.e. `h < T`.
         let cut = crate::interval::round::up(-floor);
-        let (mut best, mut arg, mut scanned) = (f64::NEG_INFINITY, None, 0);
-        for &(u, gi, ci, rel) in &bounded {
-            if u < floor {
+        let (mut best, mut arg, mut work) = (f64::NEG_INFINITY, None, MaxWork::default());
+        let mut at: Option<(usize, Vec3)> = None;
+        for &(u0, gi, ci) in &bounded {
+            // Below `T`, or below a value already found earlier: not the
+            // first largest.
+            if u0 < floor || u0 < best {
                 continue;
             }
-            scanned += 1;
+            let p = match at {
+                Some((g, p)) if g == gi => p,
+                _ => {
+                    let p = centre(gi);
+                    at = Some((gi, p));
+                    p
+                }
+            };
+            let (rel, u) = screens(gi)[ci].bound(&p);
+            if u < floor || u < best {
+                continue;
+            }
+            work.scanned += 1;
             // h = −max_n (|n·rel| − d): once one facet reaches −best, h ≤ best
             // and the pair cannot win; once one reaches `cut`, h < T.
             let m = self.groups[gi].constraints[ci].max_excess(&rel, (-best).min(cut));
@@ -637,15 +770,26 @@ impl CollisionSet {
                 arg = Some((gi, ci, rel));
             }
         }
-        (best, arg, scanned)
+        work.centres = summed.get();
+        (best, arg, work)
     }
 }
 
 /// Swept boxes per part of [`CollisionSet::eval_max`]'s parallel scan.
 const GROUPS_PER_PART: usize = 128;
 
-/// A part's largest value, where it is, and how many constraints it scanned.
-type PartBest = (f64, Option<(usize, usize, Vec3)>, usize);
+/// A part's largest value, where it is, and the work it did.
+type PartBest = (f64, Option<(usize, usize, Vec3)>, MaxWork);
+
+/// What one [`CollisionSet::eval_max`] computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MaxWork {
+    /// Swept centres summed in full (the rest were bounded from their
+    /// constant and linear terms only).
+    pub centres: usize,
+    /// Constraints whose facets were scanned (the rest were bounded out).
+    pub scanned: usize,
+}
 
 #[cfg(test)]
 mod tests {
@@ -760,6 +904,50 @@ mod tests {
         }
         // Often an axis facet is the active one (the bound is then exact).
         assert!(checked == 3_000 && binding > 300, "{binding} of {checked}");
+    }
+
+    /// The brief's enclosure holds the float centre that `eval_max` computes,
+    /// at random `k` in the box and on its vertices, for random polynomials
+    /// (linear, repeated and high-degree terms, large and tiny coefficients),
+    /// and the screen's bound over it is never below the bound at the centre.
+    #[test]
+    fn centre_brief_encloses_the_float_centre() {
+        use crate::constraints::{BasisBuilder, KPoly, PowTable};
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(41);
+        let (mut checked, mut screens) = (0usize, 0usize);
+        for _ in 0..200 {
+            let polys: [KPoly; 3] = std::array::from_fn(|_| {
+                let scale = if r.gen_bool(0.2) { 1e6 } else { 1.0 };
+                let mut p = KPoly::constant(r.gen_range(-1.0..1.0) * scale);
+                for _ in 0..r.gen_range(0..40) {
+                    let factors: Vec<(usize, u8)> = match r.gen_range(0..4) {
+                        0 | 1 => vec![(r.gen_range(0..7), 1)],
+                        2 => vec![(r.gen_range(0..7), r.gen_range(1..=12))],
+                        _ => vec![(r.gen_range(0..3), r.gen_range(1..4)), (r.gen_range(3..7), r.gen_range(1..4))],
+                    };
+                    p.push_term(&factors, r.gen_range(-1.0..1.0) * scale * if r.gen_bool(0.1) { 1e-12 } else { 1.0 });
+                }
+                p
+            });
+            let mut brief = CentreBriefs::new(7);
+            brief.push([&polys[0], &polys[1], &polys[2]]);
+            let mut builder = BasisBuilder::new();
+            let in_basis = builder.rebase([&polys[0], &polys[1], &polys[2]]);
+            let basis = builder.finish();
+            for _ in 0..20 {
+                let k: Vec<f64> = (0..7).map(|_| if r.gen_bool(0.3) { if r.gen_bool(0.5) { 1.0 } else { -1.0 } } else { r.gen_range(-1.0..1.0) }).collect();
+                let p = in_basis.eval(&basis.values(&PowTable::new(&k)));
+                let boxes = brief.enclosure(0, &k);
+                for c in 0..3 {
+                    assert!(boxes[c].0 <= p[c] && p[c] <= boxes[c].1, "coordinate {c}: {} outside [{}, {}]", p[c], boxes[c].0, boxes[c].1);
+                    checked += 1;
+                }
+                let screen = AxisScreen { obstacle_center: std::array::from_fn(|c| p[c] + r.gen_range(-0.1..0.1)), axis_offsets: std::array::from_fn(|_| r.gen_range(0.0..0.05)) };
+                assert!(screen.bound_over(&boxes) >= screen.bound(&p).1);
+                screens += 1;
+            }
+        }
+        assert!(checked == 12_000 && screens == 4_000);
     }
 
     #[test]
