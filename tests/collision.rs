@@ -342,6 +342,58 @@ fn collision_set_max_agrees_with_individual_constraints() {
     assert!(summed < groups / 2, "{summed} of {groups} centres summed");
 }
 
+/// Swept centres that are not finite at some `k` (overflow, or a NaN in
+/// `k`, which the optimiser may pass): `eval_max` still gives the value and
+/// subgradient of the exhaustive loop over `CollisionConstraint::eval`, bit
+/// for bit, so a NaN or infinite centre is never reported as free.
+#[test]
+fn collision_set_max_agrees_with_individual_constraints_at_non_finite_centres() {
+    use waitr::constraints::{BoxObstacle, KPoly};
+    use waitr::reach::Occupancy;
+    let poly = |terms: &[(&[(usize, u8)], f64)], c: f64| {
+        let mut p = KPoly::constant(c);
+        terms.iter().for_each(|(m, g)| p.push_term(m, *g));
+        p
+    };
+    let occupancy = |i: usize, center: [KPoly; 3]| Occupancy { link: format!("box{i}"), interval: i, center, generators: vec![[0.01, 0.0, 0.0], [0.0, 0.02, 0.01], [0.005, -0.005, 0.02]] };
+    let occupancies = vec![
+        // Overflows to ±∞ or NaN for large k.
+        occupancy(0, [poly(&[(&[(0, 1)], 1e308), (&[(1, 1)], 1e308)], 0.0), poly(&[(&[(0, 2)], 1e308), (&[(1, 2)], -1e308)], 0.1), poly(&[], 0.0)]),
+        // Ordinary, near the obstacle and far from it.
+        occupancy(1, [poly(&[(&[(0, 1)], 0.05)], 0.02), poly(&[(&[(1, 1)], 0.02)], 0.0), poly(&[(&[(0, 1), (1, 1)], 0.01)], 0.0)]),
+        occupancy(2, [poly(&[(&[(2, 1)], 0.1)], 0.6), poly(&[], 0.4), poly(&[], 0.3)]),
+    ];
+    let obstacles = [BoxObstacle::axis_aligned([0.0, 0.0, 0.0], [0.03, 0.03, 0.03]), BoxObstacle::axis_aligned([0.5, 0.4, 0.3], [0.05, 0.05, 0.05])];
+    // Every hull reaches every obstacle (the first one's is infinite).
+    let set = waitr::constraints::CollisionSet::new(occupancies.iter(), &obstacles);
+    let ks: Vec<Vec<f64>> = vec![
+        vec![1.0, 1.0, 0.5],
+        vec![f64::NAN, 0.0, 0.0],
+        vec![0.0, f64::NAN, 1.0],
+        vec![1e200, 1e200, 0.0],
+        vec![1.0, -1.0, -1.0],
+        vec![0.1, 0.2, 0.3],
+        vec![-0.5, 0.4, -0.3],
+    ];
+    let mut non_finite = 0;
+    for k in &ks {
+        let mut g = vec![0.0; 3];
+        let m = set.eval_max(k, &mut g);
+        let (mut best, mut best_grad) = (f64::NEG_INFINITY, vec![0.0; 3]);
+        for c in set.groups().iter().flat_map(|g| g.constraints.iter()) {
+            let mut cg = vec![0.0; 3];
+            let v = c.eval(k, &mut cg);
+            if v > best {
+                (best, best_grad) = (v, cg);
+            }
+        }
+        assert_eq!(m.to_bits(), best.to_bits(), "at {k:?}: {m} vs {best}");
+        assert_eq!(g.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), best_grad.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "subgradient at {k:?}");
+        non_finite += usize::from(set.groups()[0].centre.iter().any(|p| !p.eval(k).is_finite()));
+    }
+    assert!(set.groups().len() == 3 && non_finite >= 4, "{non_finite} of {} points had a non-finite centre", ks.len());
+}
+
 #[test]
 fn collision_active_facet_is_the_first_maximum_and_normals_are_distinct() {
     // The optimiser's facet search against the plain first-maximum loop over

@@ -377,8 +377,6 @@ impl CollisionConstraint {
             let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
             seen.insert(n.map(|x| (sign * x + 0.0).to_bits()))
         });
-        // The axes were appended, so each is stored, or an earlier equal
-        // normal (up to sign and signed zeros) is.
         // The axes were appended, so each is stored, or an earlier normal
         // equal to it up to sign and signed zeros is.
         let axes: [usize; 3] = std::array::from_fn(|c| {
@@ -446,17 +444,52 @@ pub struct CollisionSet {
     groups: Vec<CollisionGroup>,
     /// The monomials of every group's centre, each formed once per `k`.
     basis: MonomialBasis,
-    /// What [`CollisionSet::eval_max`] reads of every constraint, in group
-    /// order and in one allocation each: the groups' `centre_in_basis`, and
-    /// each constraint's [`AxisScreen`] (group `g`'s at
-    /// `screen_ends[g − 1]..screen_ends[g]`).
+    /// Built by the first [`CollisionSet::eval_max`] (the planner's
+    /// optimiser evaluates rows, never the maximum, so it never pays for it).
+    max_index: std::sync::OnceLock<MaxIndex>,
+}
+
+/// What [`CollisionSet::eval_max`] reads of every constraint, in group order
+/// and in one allocation each.
+#[derive(Clone, Debug)]
+struct MaxIndex {
+    /// The groups' `centre_in_basis`.
     centres: BasisPolysList<3>,
+    /// Each constraint's [`AxisScreen`]: group `g`'s at
+    /// `screen_ends[g − 1]..screen_ends[g]`.
     screens: Vec<AxisScreen>,
     screen_ends: Vec<u32>,
     /// Each group's centre in brief ([`CentreBriefs`]), or none when some
     /// monomial has a power the table does not hold (its value could then
     /// leave `[−1, 1]`).
     briefs: Option<CentreBriefs>,
+}
+
+impl MaxIndex {
+    fn new(groups: &[CollisionGroup]) -> Self {
+        let mut centres = BasisPolysList::default();
+        let (mut screens, mut screen_ends) = (Vec::new(), Vec::with_capacity(groups.len()));
+        for g in groups {
+            centres.push(&g.centre_in_basis);
+            screens.extend(g.constraints.iter().map(|c| AxisScreen { obstacle_center: c.obstacle_center, axis_offsets: c.axis_offsets }));
+            screen_ends.push(u32::try_from(screens.len()).expect("CollisionSet: more than 2^32 constraints"));
+        }
+        let terms = || groups.iter().flat_map(|g| g.centre.iter()).flat_map(|p| p.terms());
+        let vars = terms().flat_map(|(f, _)| f.iter()).map(|&(j, _)| j as usize + 1).max().unwrap_or(0);
+        let in_table = terms().all(|(f, _)| f.iter().all(|&(_, e)| e as usize <= crate::constraints::PowTable::DEGREE));
+        let briefs = in_table.then(|| {
+            let mut b = CentreBriefs::new(vars);
+            groups.iter().for_each(|g| b.push([&g.centre[0], &g.centre[1], &g.centre[2]]));
+            b
+        });
+        MaxIndex { centres, screens, screen_ends, briefs }
+    }
+
+    /// Group `gi`'s screens.
+    #[inline]
+    fn screens(&self, gi: usize) -> &[AxisScreen] {
+        &self.screens[if gi == 0 { 0 } else { self.screen_ends[gi - 1] as usize }..self.screen_ends[gi] as usize]
+    }
 }
 
 /// Each swept centre's constant and linear terms, and a radius that the
@@ -535,7 +568,8 @@ pub struct CollisionGroup {
 /// centre `p`, with `rel = p − o`, its excess over the axis facets
 /// `max_c (|rel_c| − d_c)` is that of the facet scan (for a normal `±e_c`
 /// the scan's `n·rel` is exactly `±rel_c`: one exact product and two signed
-/// zeros), so `u = −max_c (|rel_c| − d_c) ≥ h`.
+/// zeros), so `u = −max_c (|rel_c| − d_c) ≥ h`. That needs `rel` finite
+/// (`0 · ∞` is NaN): [`ordinary`] says when it is, and otherwise `u = +∞`.
 #[derive(Clone, Copy, Debug)]
 struct AxisScreen {
     obstacle_center: Vec3,
@@ -547,6 +581,9 @@ impl AxisScreen {
     #[inline]
     fn bound(&self, p: &Vec3) -> (Vec3, f64) {
         let rel: Vec3 = std::array::from_fn(|c| p[c] - self.obstacle_center[c]);
+        if !ordinary(&rel) {
+            return (rel, f64::INFINITY);
+        }
         let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
             let v = rel[c].abs() - self.axis_offsets[c];
             if v > m {
@@ -564,8 +601,14 @@ impl AxisScreen {
     /// and `fl(|·| − d)` is at least that of the smallest magnitude there.
     #[inline]
     fn bound_over(&self, boxes: &[(f64, f64); 3]) -> f64 {
+        let ends: [Vec3; 2] = [std::array::from_fn(|c| boxes[c].0 - self.obstacle_center[c]), std::array::from_fn(|c| boxes[c].1 - self.obstacle_center[c])];
+        if !ordinary(&ends[0]) || !ordinary(&ends[1]) {
+            // The centre may not be ordinary (monotonicity gives
+            // `|rel_c| ≤ max(|lo|, |hi|)` per coordinate).
+            return f64::INFINITY;
+        }
         let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
-            let (lo, hi) = (boxes[c].0 - self.obstacle_center[c], boxes[c].1 - self.obstacle_center[c]);
+            let (lo, hi) = (ends[0][c], ends[1][c]);
             let least = if lo > 0.0 {
                 lo
             } else if hi < 0.0 {
@@ -612,21 +655,7 @@ impl CollisionSet {
             .into_iter()
             .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
             .collect::<Vec<_>>();
-        let mut centres = BasisPolysList::default();
-        let (mut screens, mut screen_ends) = (Vec::new(), Vec::with_capacity(groups.len()));
-        for g in &groups {
-            centres.push(&g.centre_in_basis);
-            screens.extend(g.constraints.iter().map(|c| AxisScreen { obstacle_center: c.obstacle_center, axis_offsets: c.axis_offsets }));
-            screen_ends.push(u32::try_from(screens.len()).expect("CollisionSet: more than 2^32 constraints"));
-        }
-        let vars = groups.iter().flat_map(|g| g.centre.iter()).flat_map(|p| p.terms()).flat_map(|(f, _)| f.iter()).map(|&(j, _)| j as usize + 1).max().unwrap_or(0);
-        let in_table = groups.iter().flat_map(|g| g.centre.iter()).flat_map(|p| p.terms()).all(|(f, _)| f.iter().all(|&(_, e)| e as usize <= crate::constraints::PowTable::DEGREE));
-        let briefs = in_table.then(|| {
-            let mut b = CentreBriefs::new(vars);
-            groups.iter().for_each(|g| b.push([&g.centre[0], &g.centre[1], &g.centre[2]]));
-            b
-        });
-        CollisionSet { groups, basis: builder.finish(), centres, screens, screen_ends, briefs }
+        CollisionSet { groups, basis: builder.finish(), max_index: std::sync::OnceLock::new() }
     }
 
     /// The swept boxes with constraints, each with its constraints (read
@@ -708,16 +737,17 @@ impl CollisionSet {
     /// and the work done.
     fn part_max(&self, first: usize, count: usize, k: &[f64], values: &[f64]) -> PartBest {
         let groups = first..first + count;
-        let screens = |gi: usize| &self.screens[if gi == 0 { 0 } else { self.screen_ends[gi - 1] as usize }..self.screen_ends[gi] as usize];
+        let index = self.max_index.get_or_init(|| MaxIndex::new(&self.groups));
+        let screens = |gi: usize| index.screens(gi);
         // The float centre of group `gi` (that of `centre_at`), counted.
         let summed = std::cell::Cell::new(0usize);
         let centre = |gi: usize| -> Vec3 {
             summed.set(summed.get() + 1);
-            self.centres.eval(gi, values)
+            index.centres.eval(gi, values)
         };
         // A bound `u₀ ≥ u ≥ h` per constraint: from each centre's brief when
         // `k` is in the box, else from the centre itself (`u₀ = u`).
-        let briefs = self.briefs.as_ref().filter(|b| k.len() >= b.vars && k.iter().all(|x| x.abs() <= 1.0));
+        let briefs = index.briefs.as_ref().filter(|b| k.len() >= b.vars && k.iter().all(|x| x.abs() <= 1.0));
         let mut bounded: Vec<(f64, usize, usize)> = Vec::with_capacity(groups.clone().map(|gi| screens(gi).len()).sum());
         for gi in groups.clone() {
             match briefs {
@@ -732,11 +762,12 @@ impl CollisionSet {
             }
         }
         let seed = bounded.iter().fold(None::<&(f64, usize, usize)>, |m, b| if m.is_none_or(|m| b.0 > m.0) { Some(b) } else { m });
-        // `T`, the seed's value (−∞ when there is none or it is NaN: then
-        // nothing is bounded out).
+        // `T`, the seed's value (−∞ when there is none: then nothing is
+        // bounded out; never NaN, but kept out all the same).
         let floor = seed.map_or(f64::NEG_INFINITY, |&(_, gi, ci)| {
             let rel = screens(gi)[ci].bound(&centre(gi)).0;
-            -self.groups[gi].constraints[ci].max_excess(&rel, f64::INFINITY)
+            let con = &self.groups[gi].constraints[ci];
+            -if ordinary(&rel) { con.max_excess(&rel, f64::INFINITY) } else { con.active_facet(&rel).0 }
         });
         let floor = if floor.is_nan() { f64::NEG_INFINITY } else { floor };
         // A scan reaching `cut` has shown `max excess > −T`, i.e. `h < T`.
@@ -763,8 +794,10 @@ impl CollisionSet {
             }
             work.scanned += 1;
             // h = −max_n (|n·rel| − d): once one facet reaches −best, h ≤ best
-            // and the pair cannot win; once one reaches `cut`, h < T.
-            let m = self.groups[gi].constraints[ci].max_excess(&rel, (-best).min(cut));
+            // and the pair cannot win; once one reaches `cut`, h < T. A
+            // `rel` that is not ordinary gets `eval`'s value, in full.
+            let con = &self.groups[gi].constraints[ci];
+            let m = if ordinary(&rel) { con.max_excess(&rel, (-best).min(cut)) } else { con.active_facet(&rel).0 };
             if m < cut && -m > best {
                 best = -m;
                 arg = Some((gi, ci, rel));
@@ -773,6 +806,18 @@ impl CollisionSet {
         work.centres = summed.get();
         (best, arg, work)
     }
+}
+
+/// Is `rel` small enough that every facet value of the scan,
+/// `fl(|n·rel|) − d_n` with `|n_i| ≤ 1` and `d_n` finite or `+∞`, is a
+/// number (no `0 · ∞`, and no overflow of `n·rel` to meet `d_n = +∞`)? For
+/// such `rel` [`CollisionConstraint::max_excess`] and
+/// [`CollisionConstraint::active_facet`] find the same maximum; for any
+/// other, `eval_max` takes the value from `active_facet`, as
+/// [`CollisionConstraint::eval`] does.
+#[inline]
+fn ordinary(rel: &Vec3) -> bool {
+    rel.iter().all(|x| x.abs() <= 1e300)
 }
 
 /// Swept boxes per part of [`CollisionSet::eval_max`]'s parallel scan.
