@@ -684,7 +684,7 @@ impl CollisionSet {
     /// Bound first, then scan. Each constraint gets an upper bound
     /// `u₀ ≥ h`: its axis facets' excess (three facets of its own scan) over
     /// an enclosure of its swept centre from the centre's constant and
-    /// linear terms ([`CentreBriefs`]), so that most centres are never summed
+    /// linear terms (`CentreBriefs`), so that most centres are never summed
     /// in full. The constraint with the largest `u₀` is scanned in full; its
     /// value `T` is a value the maximum reaches or exceeds. Every constraint
     /// with `u₀ < T`, or below a value already found before it, is not the
