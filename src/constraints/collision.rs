@@ -320,7 +320,9 @@ impl CollisionConstraint {
     /// `max_n (|n·rel| − d_n)`, or a value `≥ stop` as soon as the facets
     /// seen reach `stop` (then the constraint value `−max` is `≤ −stop`).
     /// Four facets at a time, in lanes, with the test after each four: the
-    /// maximum of non-NaN values does not depend on the order.
+    /// maximum of non-NaN values does not depend on the order. A NaN facet
+    /// value could hide its lane's neighbours, so callers pass an
+    /// [`ordinary`] `rel`, for which no facet value is NaN.
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
         let (x, y, z, d) = self.facets.columns();
         let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
