@@ -321,9 +321,13 @@ impl CollisionConstraint {
     /// seen reach `stop` (then the constraint value `−max` is `≤ −stop`).
     /// Four facets at a time, in lanes, with the test after each four: the
     /// maximum of non-NaN values does not depend on the order. A NaN facet
-    /// value could hide its lane's neighbours, so callers pass an
-    /// [`ordinary`] `rel`, for which no facet value is NaN.
+    /// value could hide its lane's neighbours, so a `rel` that is not
+    /// [`ordinary`] gets [`CollisionConstraint::active_facet`]'s maximum, in
+    /// full (the value [`CollisionConstraint::eval`] gives).
     fn max_excess(&self, rel: &Vec3, stop: f64) -> f64 {
+        if !ordinary(rel) {
+            return self.active_facet(rel).0;
+        }
         let (x, y, z, d) = self.facets.columns();
         let ((xs, _), (ys, _), (zs, _), (ds, _)) = (x.as_chunks::<4>(), y.as_chunks::<4>(), z.as_chunks::<4>(), d.as_chunks::<4>());
         let mut best = f64::NEG_INFINITY;
@@ -741,12 +745,10 @@ impl CollisionSet {
         let groups = first..first + count;
         let index = self.max_index.get_or_init(|| MaxIndex::new(&self.groups));
         let screens = |gi: usize| index.screens(gi);
-        // The float centre of group `gi` (that of `centre_at`), counted.
-        let summed = std::cell::Cell::new(0usize);
-        let centre = |gi: usize| -> Vec3 {
-            summed.set(summed.get() + 1);
-            index.centres.eval(gi, values)
-        };
+        // The float centre of group `gi` (that of `centre_at`), summed at
+        // most once.
+        let mut summed: Vec<Option<Vec3>> = vec![None; count];
+        let mut centre = |gi: usize| -> Vec3 { *summed[gi - first].get_or_insert_with(|| index.centres.eval(gi, values)) };
         // A bound `u₀ ≥ u ≥ h` per constraint: from each centre's brief when
         // `k` is in the box, else from the centre itself (`u₀ = u`).
         let briefs = index.briefs.as_ref().filter(|b| k.len() >= b.vars && k.iter().all(|x| x.abs() <= 1.0));
@@ -768,44 +770,32 @@ impl CollisionSet {
         // bounded out; never NaN, but kept out all the same).
         let floor = seed.map_or(f64::NEG_INFINITY, |&(_, gi, ci)| {
             let rel = screens(gi)[ci].bound(&centre(gi)).0;
-            let con = &self.groups[gi].constraints[ci];
-            -if ordinary(&rel) { con.max_excess(&rel, f64::INFINITY) } else { con.active_facet(&rel).0 }
+            -self.groups[gi].constraints[ci].max_excess(&rel, f64::INFINITY)
         });
         let floor = if floor.is_nan() { f64::NEG_INFINITY } else { floor };
         // A scan reaching `cut` has shown `max excess > −T`, i.e. `h < T`.
         let cut = crate::interval::round::up(-floor);
         let (mut best, mut arg, mut work) = (f64::NEG_INFINITY, None, MaxWork::default());
-        let mut at: Option<(usize, Vec3)> = None;
         for &(u0, gi, ci) in &bounded {
             // Below `T`, or below a value already found earlier: not the
             // first largest.
             if u0 < floor || u0 < best {
                 continue;
             }
-            let p = match at {
-                Some((g, p)) if g == gi => p,
-                _ => {
-                    let p = centre(gi);
-                    at = Some((gi, p));
-                    p
-                }
-            };
-            let (rel, u) = screens(gi)[ci].bound(&p);
+            let (rel, u) = screens(gi)[ci].bound(&centre(gi));
             if u < floor || u < best {
                 continue;
             }
             work.scanned += 1;
             // h = −max_n (|n·rel| − d): once one facet reaches −best, h ≤ best
-            // and the pair cannot win; once one reaches `cut`, h < T. A
-            // `rel` that is not ordinary gets `eval`'s value, in full.
-            let con = &self.groups[gi].constraints[ci];
-            let m = if ordinary(&rel) { con.max_excess(&rel, (-best).min(cut)) } else { con.active_facet(&rel).0 };
+            // and the pair cannot win; once one reaches `cut`, h < T.
+            let m = self.groups[gi].constraints[ci].max_excess(&rel, (-best).min(cut));
             if m < cut && -m > best {
                 best = -m;
                 arg = Some((gi, ci, rel));
             }
         }
-        work.centres = summed.get();
+        work.centres = summed.iter().flatten().count();
         (best, arg, work)
     }
 }
@@ -813,9 +803,9 @@ impl CollisionSet {
 /// Is `rel` small enough that every facet value of the scan,
 /// `fl(|n·rel|) − d_n` with `|n_i| ≤ 1` and `d_n` finite or `+∞`, is a
 /// number (no `0 · ∞`, and no overflow of `n·rel` to meet `d_n = +∞`)? For
-/// such `rel` [`CollisionConstraint::max_excess`] and
+/// such `rel` [`CollisionConstraint::max_excess`]'s lane scan and
 /// [`CollisionConstraint::active_facet`] find the same maximum; for any
-/// other, `eval_max` takes the value from `active_facet`, as
+/// other, `max_excess` takes the value from `active_facet`, as
 /// [`CollisionConstraint::eval`] does.
 #[inline]
 fn ordinary(rel: &Vec3) -> bool {
