@@ -437,52 +437,79 @@ fn reach_joint_states_and_inputs_of_rollouts_stay_in_their_limit_components() {
 
 #[test]
 fn reach_coarse_first_keeps_the_coarse_wrench_only_where_settled() {
-    // Intervals whose fine group has an unsettled member carry the fine
-    // computation's sets float for float; the others carry the coarse
-    // computation's wrench, which the predicate accepted. Every set but the
-    // wrench (and its acceleration bound) is the fine computation's.
+    // Intervals whose fine group has an unsettled member, or that the coarse
+    // pass did not reach, carry the fine computation's sets float for float;
+    // the others carry the coarse computation's wrench, which the predicate
+    // accepted. The pass stops after the first coarse group in which no fine
+    // group is wholly settled, and asks the predicate of no interval after
+    // it. Every set but the wrench (and its acceleration bound) is the fine
+    // computation's.
+    use std::sync::atomic::{AtomicUsize, Ordering};
     use waitr::reach::{reach_iteration_among, reach_iteration_coarse_first, CoarseFirst, IntervalReach};
     let model = builtin();
     let tb = bounds(&model);
     let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
     let mut r = rng(41);
     let obstacles = vec![waitr::constraints::BoxObstacle::axis_aligned([0.45, 0.1, 0.5], [0.05, 0.05, 0.05])];
-    let (mut kept_total, mut redone_total) = (0, 0);
-    for round in 0..3 {
-        // A level tray at rest, where the early intervals settle, and a moving start.
+    let (mut kept_total, mut redone_total, mut unreached_total) = (0, 0, 0);
+    for round in 0..4 {
+        // A level tray at rest, where the early intervals settle, and moving starts.
         let start = if round == 0 { level_start(&model, &mut r) } else { start_state(&mut r) };
         let mut s = ReachSettings::for_model(&model);
         s.plan.n_t = 64;
-        // The planner's test, and an arbitrary pattern that splits groups.
+        // The planner's test; a pattern that splits groups but saves a fine
+        // group in each of the first three coarse groups; and one whose
+        // third coarse group saves none, so the pass ends there although
+        // the fourth would settle two fine groups.
         let never_active = |iv: &IntervalReach| {
             let v = ContactConstraint::new(iv, 7, mu, radius, 0.01).upper_over_all_k();
             v.sep < -1e-3 && v.slip < -1e-3 && v.tip < -1e-3
         };
         let pattern = |iv: &IntervalReach| iv.index % 5 != 3;
-        let settled: &(dyn Fn(&IntervalReach) -> bool + Sync) = if round == 2 { &pattern } else { &never_active };
-        let (got, kept) = reach_iteration_coarse_first(&model, &start, &s, &tb, &obstacles, &CoarseFirst { split: 16, settled }).unwrap();
+        let prefix_and_end = |iv: &IntervalReach| iv.index < 20 || iv.index >= 56;
+        let settled: &(dyn Fn(&IntervalReach) -> bool + Sync) = match round {
+            2 => &pattern,
+            3 => &prefix_and_end,
+            _ => &never_active,
+        };
+        let asked = AtomicUsize::new(0);
+        let counted = |iv: &IntervalReach| {
+            asked.fetch_add(1, Ordering::Relaxed);
+            settled(iv)
+        };
+        let (got, kept) = reach_iteration_coarse_first(&model, &start, &s, &tb, &obstacles, &CoarseFirst { split: 16, settled: &counted }).unwrap();
         let fine = reach_iteration_among(&model, &start, &s, &tb, &obstacles).unwrap();
         let coarse = reach_iteration_among(&model, &start, &ReachSettings { wrench_split: 16, ..s.clone() }, &tb, &obstacles).unwrap();
+        let m = s.wrench_split;
+        assert_eq!(m, 4, "the test's fine groups nest in its coarse groups");
+        let fine_group = |i: usize| i - i % m..(i - i % m + m).min(64);
+        // The coarse groups the pass reaches: up to the first that saves no fine group.
+        let accepted: Vec<bool> = coarse.intervals.iter().map(settled).collect();
+        let saves_one = |g: usize| (g * 16..(g + 1) * 16).step_by(m).any(|f| fine_group(f).all(|j| accepted[j]));
+        let reached = (0..4).position(|g| !saves_one(g)).map_or(4, |g| g + 1);
+        if round == 3 {
+            assert_eq!(reached, 3, "the prefix pattern must stop the pass at its third group");
+        }
+        assert_eq!(asked.load(Ordering::Relaxed), 16 * reached, "round {round}: the predicate was asked outside the coarse groups reached");
         let kept_before = kept_total;
         let wrench_of = |x: &IntervalReach| format!("{:?}", (&x.wrench().force, &x.wrench().moment, x.accel_dev));
         let rest_of = |x: &IntervalReach| format!("{:?}", (&x.occupancy, &x.input, x.input_radius, x.rho_norm, x.c_norm, &x.q, &x.qd, x.t, x.index));
         for i in 0..64 {
             let (g, f, c) = (&got.intervals[i], &fine.intervals[i], &coarse.intervals[i]);
             assert_eq!(rest_of(g), rest_of(f), "round {round}, interval {i}");
-            let m = s.wrench_split;
-            let group = i - i % m..(i - i % m + m).min(64);
+            let in_reach = i / 16 < reached;
+            assert_eq!(kept[i], in_reach && fine_group(i).all(|j| accepted[j]), "round {round}, interval {i}");
             if kept[i] {
                 assert_eq!(wrench_of(g), wrench_of(c), "round {round}, interval {i}");
-                assert!(group.clone().all(|j| settled(&coarse.intervals[j])), "round {round}: interval {i} kept beside an unsettled one");
                 kept_total += 1;
             } else {
                 assert_eq!(wrench_of(g), wrench_of(f), "round {round}, interval {i}");
-                assert!(group.clone().any(|j| !settled(&coarse.intervals[j])), "round {round}: interval {i} redone in a settled group");
                 redone_total += 1;
+                unreached_total += usize::from(!in_reach && fine_group(i).all(|j| accepted[j]));
             }
         }
-        eprintln!("round {round}: {} of 64 intervals kept the coarse wrench", kept_total - kept_before);
+        eprintln!("round {round}: {} of 64 intervals kept the coarse wrench; the pass reached {reached} of 4 coarse groups", kept_total - kept_before);
     }
-    eprintln!("coarse first: {kept_total} intervals kept the coarse wrench, {redone_total} were redone");
-    assert!(kept_total > 20 && redone_total > 20, "{kept_total} kept, {redone_total} redone");
+    eprintln!("coarse first: {kept_total} intervals kept the coarse wrench, {redone_total} were redone, {unreached_total} of them settled but beyond the pass");
+    assert!(kept_total > 20 && redone_total > 20 && unreached_total >= 8, "{kept_total} kept, {redone_total} redone, {unreached_total} beyond the pass");
 }

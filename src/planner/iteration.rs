@@ -45,11 +45,12 @@ pub struct PlannerSettings {
     /// means `t_p`.
     pub time_limit: Option<Duration>,
     /// WAITR computes the contact wrench first per group of this many
-    /// intervals, and again per group of `reach.wrench_split` only where
-    /// some interval's contact constraints could still become active for
-    /// some `k` (`reach::reach_iteration_coarse_first`); the optimiser sees
-    /// the same constraints, from the same sets. 0 or at most
-    /// `reach.wrench_split`: off.
+    /// intervals, in time order until a group settles no group of
+    /// `reach.wrench_split`, and again per group of `reach.wrench_split`
+    /// wherever some interval's contact constraints could still become
+    /// active for some `k` or the first pass stopped short
+    /// (`reach::reach_iteration_coarse_first`); the optimiser sees the same
+    /// constraints, from the same sets. 0 or at most `reach.wrench_split`: off.
     pub coarse_wrench_split: usize,
     /// When neither the solver's proposal nor the warm start is certified
     /// and time is left, run the solver once more from the centre `k = 0`

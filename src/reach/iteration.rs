@@ -454,13 +454,23 @@ pub struct CoarseFirst<'a> {
 }
 
 /// [`reach_iteration_among`] with the contact wrench computed first per
-/// group of `coarse.split` intervals; every group of `wrench_split` with an
-/// interval that `coarse.settled` rejects is computed again as
-/// [`reach_iteration_among`] computes it, so those intervals get its sets
-/// float for float. The settled intervals keep their coarse wrench (sound
-/// too, only wider: proof `reach_wrench.md` (f) holds for any group size);
-/// every other set is [`reach_iteration_among`]'s. Also says, per interval,
-/// whether it kept its coarse wrench.
+/// group of `coarse.split` intervals, in time order, and again per group of
+/// `wrench_split` where the coarse one is not used; those intervals get
+/// [`reach_iteration_among`]'s sets float for float.
+///
+/// The coarse pass stops after the first coarse group in which no group of
+/// `wrench_split` is wholly settled (`coarse.settled` accepts every member):
+/// such a group saves no fine group, and the intervals that settle form a
+/// prefix of the plan in practice (the constraints tighten as the plan
+/// gathers speed; `reports/bench/reach.md`), so the groups after it are not
+/// computed coarse at all. Which groups were computed does not depend on the
+/// thread count (a wave of groups computed in parallel keeps only those up
+/// to the first that stops the pass). Every fine group with a member that
+/// is not settled, or that the pass did not reach, is computed again. The
+/// settled intervals keep their coarse wrench (sound too, only wider: proof
+/// `reach_wrench.md` (f) holds for any group size); every other set is
+/// [`reach_iteration_among`]'s. Also says, per interval, whether it kept its
+/// coarse wrench.
 ///
 /// # Errors
 /// As [`reach_iteration`].
@@ -469,23 +479,48 @@ pub fn reach_iteration_coarse_first(model: &Model, start: &DesiredState, setting
     if !settings.wrench || split == 1 || coarse.split <= split {
         return Ok((reach_iteration_impl(model, start, settings, bounds, Some(obstacles))?, vec![false; settings.plan.n_t]));
     }
-    let mut first = reach_iteration_impl(model, start, &ReachSettings { wrench_split: coarse.split, ..settings.clone() }, bounds, Some(obstacles))?;
-    let settled: Vec<bool> = first.intervals.par_iter().map(|r| (coarse.settled)(r)).collect();
+    // Every set but the wrench (they do not depend on it), then the wrench.
+    let mut sets = reach_iteration_impl(model, start, &ReachSettings { wrench: false, ..settings.clone() }, bounds, Some(obstacles))?;
+    sets.settings = settings.clone();
     let n_t = settings.plan.n_t;
-    let redo: Vec<usize> = (0..n_t.div_ceil(split)).filter(|g| (g * split..((g + 1) * split).min(n_t)).any(|i| !settled[i])).collect();
     let mismatch = MismatchBound::new(model);
+    let coarse_settings = ReachSettings { wrench_split: coarse.split, ..settings.clone() };
+    let coarse_groups = n_t.div_ceil(coarse.split);
+    let wave = rayon::current_num_threads().max(1);
+    let mut settled = vec![false; n_t];
+    let mut first = 0;
+    'pass: while first < coarse_groups {
+        let wave_groups: Vec<usize> = (first..(first + wave).min(coarse_groups)).collect();
+        let wrenches: Vec<Vec<(ContactWrench, f64)>> = wave_groups.par_iter().map(|&g| group_wrench(model, start, &coarse_settings, bounds, &mismatch, g * coarse.split, ((g + 1) * coarse.split).min(n_t))).collect();
+        for (&g, members) in wave_groups.iter().zip(wrenches) {
+            let range = g * coarse.split..((g + 1) * coarse.split).min(n_t);
+            for (iv, (w, a)) in sets.intervals[range.clone()].iter_mut().zip(members) {
+                iv.wrench = Some(w);
+                iv.accel_dev = a;
+            }
+            let accepted: Vec<bool> = sets.intervals[range.clone()].par_iter().map(|r| (coarse.settled)(r)).collect();
+            settled[range.clone()].copy_from_slice(&accepted);
+            // A fine group wholly settled by now (one reaching past this
+            // group is not: its later members are not computed yet).
+            let saves_one = (range.start / split..=(range.end - 1) / split).any(|f| (f * split..((f + 1) * split).min(n_t)).all(|i| settled[i]));
+            if !saves_one {
+                break 'pass;
+            }
+        }
+        first += wave_groups.len();
+    }
+    let redo: Vec<usize> = (0..n_t.div_ceil(split)).filter(|g| (g * split..((g + 1) * split).min(n_t)).any(|i| !settled[i])).collect();
     let mut kept = vec![true; n_t];
     let fine: Vec<Vec<(ContactWrench, f64)>> = redo.par_iter().map(|&g| group_wrench(model, start, settings, bounds, &mismatch, g * split, ((g + 1) * split).min(n_t))).collect();
     for (g, members) in redo.iter().zip(fine) {
         for (j, (w, a)) in members.into_iter().enumerate() {
-            let iv = &mut first.intervals[g * split + j];
+            let iv = &mut sets.intervals[g * split + j];
             iv.wrench = Some(w);
             iv.accel_dev = a;
             kept[g * split + j] = false;
         }
     }
-    first.settings = settings.clone();
-    Ok((first, kept))
+    Ok((sets, kept))
 }
 
 fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: Option<&[BoxObstacle]>) -> Result<ReachSet> {
