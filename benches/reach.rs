@@ -76,16 +76,20 @@ fn reach(c: &mut Criterion) {
     small.reduce.max_monomials = 48;
     c.bench_function("reach: contact wrench, 128 intervals (cap 48)", |b| b.iter(|| reach_iteration(&model, black_box(&start), &small, &tb).unwrap()));
     // As a WAITR planning iteration forms them: the wrench per 16 intervals
-    // first and per pair only where a contact row could become active, with
-    // the contact constraints; and, in the same run, the fine sets everywhere.
+    // first (until a group of 16 settles no group of 4) and per 4 only where
+    // a contact row could become active, with the contact constraints; and,
+    // in the same run, the fine sets everywhere.
     let mut ps = PlannerSettings::for_model(&model, Method::Waitr);
     ps.reach = wrench_only.clone();
     let coarse_first = Planner::new(&model, tb, ps.clone(), vec![]);
+    // Issue 5's whole scope: the input enclosure (for the torque rows) too.
+    let with_input = Planner::new(&model, tb, PlannerSettings { reach: full.clone(), ..ps.clone() }, vec![]);
     let fine = Planner::new(&model, tb, PlannerSettings { coarse_wrench_split: 0, ..ps }, vec![]);
     let kept = coarse_first.reach_and_contact(&start).unwrap().coarse_kept.iter().filter(|&&k| k).count();
     eprintln!("coarse first: {kept} of 128 intervals keep the coarse wrench at this start");
     c.bench_function("reach: contact wrench and contact constraints as the planner forms them (coarse first), 128 intervals", |b| b.iter(|| coarse_first.reach_and_contact(black_box(&start)).unwrap()));
     c.bench_function("reach: contact wrench and contact constraints, the fine sets everywhere, 128 intervals", |b| b.iter(|| fine.reach_and_contact(black_box(&start)).unwrap()));
+    c.bench_function("reach: contact wrench, nominal input and contact constraints as the planner forms them, 128 intervals", |b| b.iter(|| with_input.reach_and_contact(black_box(&start)).unwrap()));
     let r = reach_iteration(&model, &start, &wrench_only, &tb).unwrap();
     let cons: Vec<ContactConstraint> = r.intervals.iter().map(|i| ContactConstraint::new(i, 7, 0.6, 0.029, 0.01)).collect();
     let k = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
