@@ -10,7 +10,7 @@ use crate::interval::Interval;
 /// `{ c + Σ_i g_i x^{α_i} + e : x ∈ [-1,1]^p, |e| ≤ r }` with coefficients in
 /// `R^N` (`N = 1` scalar, `3` vector, `9` row-major 3×3 matrix).
 ///
-/// Invariants (checked by `debug_assert` in [`Pz::from_parts`]): `vars` sorted
+/// Invariants (checked by `debug_assert` in `Pz::from_parts`): `vars` sorted
 /// and unique; every exponent row non-zero, rows unique, lanes ≤ 127; every
 /// coefficient finite; `rem ≥ 0` (possibly `+∞`, the whole space). No
 /// operation mutates its inputs: every operation returns a new value.

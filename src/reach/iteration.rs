@@ -460,10 +460,10 @@ pub struct CoarseFirst<'a> {
 ///
 /// The coarse pass stops after the first coarse group in which no group of
 /// `wrench_split` is wholly settled (`coarse.settled` accepts every member):
-/// such a group saves no fine group, and the intervals that settle form a
-/// prefix of the plan in practice (the constraints tighten as the plan
-/// gathers speed; `reports/bench/reach.md`), so the groups after it are not
-/// computed coarse at all. Which groups were computed does not depend on the
+/// such a group saves no fine group, and in practice no later group
+/// settles any interval either (the settled intervals come first in the
+/// plan; `reports/bench/reach.md`), so the groups after it are not computed
+/// coarse at all. Which groups were computed does not depend on the
 /// thread count (a wave of groups computed in parallel keeps only those up
 /// to the first that stops the pass). Every fine group with a member that
 /// is not settled, or that the pass did not reach, is computed again. The

@@ -159,10 +159,10 @@ pub fn rotations_used(model: &Model, needed: Option<&[bool]>) -> usize {
 /// With `needed` (one flag per collision box), only the flagged boxes are
 /// computed, and the pose chain stops at the last frame they use; the poses
 /// it does compute are the same floats as the full chain's. `rotations`
-/// needs only the first [`rotations_used`] joints' (more are ignored).
+/// needs only the first `rotations_used` joints' (more are ignored).
 ///
 /// # Panics
-/// If `rotations` has fewer entries than [`rotations_used`], or `needed`
+/// If `rotations` has fewer entries than `rotations_used`, or `needed`
 /// does not have one flag per box.
 #[track_caller]
 pub fn occupancy(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], interval: usize, max_generators: usize, needed: Option<&[bool]>) -> Vec<Occupancy> {
