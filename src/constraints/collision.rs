@@ -590,15 +590,7 @@ impl AxisScreen {
         if !ordinary(&rel) {
             return (rel, f64::INFINITY);
         }
-        let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
-            let v = rel[c].abs() - self.axis_offsets[c];
-            if v > m {
-                v
-            } else {
-                m
-            }
-        });
-        (rel, -excess)
+        (rel, -largest_of_axes(|c| rel[c].abs() - self.axis_offsets[c]))
     }
 
     /// An upper bound of [`AxisScreen::bound`]'s `u` at every centre in the
@@ -613,7 +605,7 @@ impl AxisScreen {
             // `|rel_c| ≤ max(|lo|, |hi|)` per coordinate).
             return f64::INFINITY;
         }
-        let excess = (0..3).fold(f64::NEG_INFINITY, |m, c| {
+        -largest_of_axes(|c| {
             let (lo, hi) = (ends[0][c], ends[1][c]);
             let least = if lo > 0.0 {
                 lo
@@ -622,15 +614,16 @@ impl AxisScreen {
             } else {
                 0.0
             };
-            let v = least - self.axis_offsets[c];
-            if v > m {
-                v
-            } else {
-                m
-            }
-        });
-        -excess
+            least - self.axis_offsets[c]
+        })
     }
+}
+
+/// `max_c excess(c)` over the three axes, keeping the first of equal values
+/// (as the facet scan compares: a strictly larger value replaces).
+#[inline]
+fn largest_of_axes(excess: impl Fn(usize) -> f64) -> f64 {
+    (0..3).map(excess).fold(f64::NEG_INFINITY, |m, v| if v > m { v } else { m })
 }
 
 impl CollisionGroup {
