@@ -41,7 +41,7 @@ fn collision(c: &mut Criterion) {
         b.iter(|| r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).count())
     });
     let cons: Vec<CollisionConstraint> = r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).collect();
-    eprintln!("collision constraints kept after pruning: {} of {}", cons.len(), 10 * 11 * 128);
+    eprintln!("collision constraints kept after pruning: {} of {} ({} facets)", cons.len(), 10 * 11 * 128, cons.iter().map(|c| c.facet_count()).sum::<usize>());
     let k = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7];
     let set = waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles);
     let work = set.eval_max_counted(&k, &mut [0.0; 7]).1;

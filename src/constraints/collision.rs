@@ -74,17 +74,37 @@ fn overlaps(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle], m
         return;
     }
     let frames = crate::dynamics::frame_poses(model, q);
-    let obstacle_gens: Vec<[Vec3; 3]> = obstacles.iter().map(|ob| std::array::from_fn(|c| std::array::from_fn(|r| ob.rotation[r][c] * ob.half_extents[c]))).collect();
+    // Each box's and obstacle's axis lengths once, not once per pair.
+    let obstacle_boxes: Vec<ScaledBox> = obstacles.iter().map(|ob| ScaledBox::new(ob.center, std::array::from_fn(|c| std::array::from_fn(|r| ob.rotation[r][c] * ob.half_extents[c])))).collect();
     for b in &model.collision_boxes {
         let Some(crate::dynamics::FramePose { p, r, .. }) = frames.iter().find(|f| f.link == b.link) else { continue };
         let wc = mat_vec(r, &b.center);
         let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
-        let ga: [Vec3; 3] = std::array::from_fn(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c]));
-        for (i, (ob, gb)) in obstacles.iter().zip(&obstacle_gens).enumerate() {
-            if boxes_may_intersect(&ca, &ga, &ob.center, gb) && found(&b.link, i) {
+        let link_box = ScaledBox::new(ca, std::array::from_fn(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c])));
+        for (i, ob) in obstacle_boxes.iter().enumerate() {
+            if link_box.may_intersect(ob) && found(&b.link, i) {
                 return;
             }
         }
+    }
+}
+
+/// A box as its centre and scaled axes, with the axes' lengths.
+struct ScaledBox {
+    centre: Vec3,
+    axes: [Vec3; 3],
+    lengths: [f64; 3],
+}
+
+impl ScaledBox {
+    fn new(centre: Vec3, axes: [Vec3; 3]) -> Self {
+        let lengths = axes.map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt());
+        ScaledBox { centre, axes, lengths }
+    }
+
+    /// [`boxes_may_intersect`] of `self` (the box with orthogonal axes) and `other`.
+    fn may_intersect(&self, other: &ScaledBox) -> bool {
+        boxes_may_intersect(self, other)
     }
 }
 
@@ -98,10 +118,11 @@ fn overlaps(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle], m
 /// by a relative margin far above rounding, so the axis test below would
 /// report that axis separating: the answer is the same, only sooner. (Only
 /// when every axis of the first box is longer than 10⁻⁶, so that it is tested.)
-fn boxes_may_intersect(ca: &Vec3, ga: &[Vec3; 3], cb: &Vec3, gb: &[Vec3; 3]) -> bool {
+/// (The lengths `‖g‖` are each box's own, computed once per box.)
+fn boxes_may_intersect(a: &ScaledBox, b: &ScaledBox) -> bool {
+    let (ca, ga, na, cb, gb, nb) = (&a.centre, &a.axes, &a.lengths, &b.centre, &b.axes, &b.lengths);
     let dot = |a: &Vec3, b: &Vec3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
-    let (na, nb) = (ga.map(|g| dot(&g, &g).sqrt()), gb.map(|g| dot(&g, &g).sqrt()));
     if na.iter().all(|&x| x > 1e-6) && dot(&d, &d).sqrt() > 1.7321 * (na.iter().sum::<f64>() + nb.iter().sum::<f64>()) * (1.0 + 1e-6) {
         return false;
     }
@@ -198,29 +219,68 @@ fn occupancy_hull(occ: &Occupancy) -> [Interval; 3] {
     })
 }
 
-/// `d_n ≥ Σ_g |n·g|` for every normal: per normal, the upper end of the
-/// magnitude of `n·g` in interval arithmetic (each product rounded outward,
-/// summed left to right), summed over the generators in order and rounded
-/// up. The floats of `Σ_g add_up(·, (Π(n₀, g₀) + Π(n₁, g₁) + Π(n₂, g₂)).mag())`
-/// with `Π = Interval::product_of_points` (test
-/// `facet_offsets_equal_the_interval_sums`), computed generator by
-/// generator over all normals at once, without interval values.
+/// `d_n ≥ Σ_g |n·g|` for every normal: the float dot products' magnitudes
+/// summed with upward rounding, plus one bound on all their rounding errors.
+/// Each `fl(n₀g₀ + n₁g₁ + n₂g₂)` (left to right, three operations deep)
+/// differs from `n·g` by at most `γ₃ Σ_i |n_i g_i|` and twice the underflow
+/// of its three products, and `Σ_g Σ_i |n_i g_i| ≤ max_i |n_i| · Σ_g ‖g‖₁`;
+/// so [`dot_error_up`] of that product over all `3·|gens|` products covers
+/// the sum of the errors (proof `collision_constraints.md`, "Facet offsets").
+/// The inner loop is plain float arithmetic and an upward step, the same for
+/// every normal, so it is computed generator by generator over all normals.
 ///
 /// # Panics
-/// If a normal or a generator is not finite (as `product_of_points`).
+/// If a normal or a generator is not finite.
 #[track_caller]
 fn facet_offsets(normals: &[Vec3], gens: &[Vec3]) -> Vec<f64> {
-    use crate::interval::round::{add_down, mul_down, mul_up};
+    use crate::interval::round::{dot_error_up, mul_up_nonneg};
     assert!(normals.iter().chain(gens).flatten().all(|x| x.is_finite()), "collision facets: a non-finite normal or generator");
+    let l1 = gens.iter().flatten().fold(0.0, |acc, x| add_up_nonneg(acc, x.abs()));
     let mut d = vec![0.0; normals.len()];
     for g in gens {
         for (dn, n) in d.iter_mut().zip(normals) {
-            let lo = add_down(add_down(mul_down(n[0], g[0]), mul_down(n[1], g[1])), mul_down(n[2], g[2]));
-            let hi = add_up(add_up(mul_up(n[0], g[0]), mul_up(n[1], g[1])), mul_up(n[2], g[2]));
-            *dn = add_up_nonneg(*dn, lo.abs().max(hi.abs()));
+            *dn = add_up_nonneg(*dn, (n[0] * g[0] + n[1] * g[1] + n[2] * g[2]).abs());
         }
     }
+    for (dn, n) in d.iter_mut().zip(normals) {
+        let n_max = n[0].abs().max(n[1].abs()).max(n[2].abs());
+        *dn = add_up_nonneg(*dn, dot_error_up(mul_up_nonneg(n_max, l1), 3, 3 * gens.len()));
+    }
     d
+}
+
+/// The generators of the buffered zonotope, zero ones left out and every
+/// generator along one coordinate axis summed into one per axis (its length
+/// rounded up), placed first: `Σ β_i a_i e_c` over `β ∈ [−1, 1]` is the
+/// segment `[−Σ|a_i|, Σ|a_i|] e_c`, so the zonotope is the same (or, by the
+/// rounding, larger), with fewer generators and no facet normals that differ
+/// from another only by rounding (proof `collision_constraints.md`,
+/// "Parallel axis generators").
+fn merged_generators<'a>(gens: impl Iterator<Item = &'a Vec3>) -> Vec<Vec3> {
+    let mut axis_len = [0.0f64; 3];
+    let mut rest = Vec::new();
+    for g in gens {
+        let nonzero = g.iter().filter(|&&x| x != 0.0).count();
+        match nonzero {
+            0 => {}
+            // A non-finite entry is kept as it is (and refused later).
+            1 if g.iter().all(|x| x.is_finite()) => {
+                let c = g.iter().position(|&x| x != 0.0).expect("one non-zero entry");
+                axis_len[c] = add_up_nonneg(axis_len[c], g[c].abs());
+            }
+            _ => rest.push(*g),
+        }
+    }
+    let mut out: Vec<Vec3> = (0..3)
+        .filter(|&c| axis_len[c] > 0.0)
+        .map(|c| {
+            let mut e = [0.0; 3];
+            e[c] = axis_len[c];
+            e
+        })
+        .collect();
+    out.extend(rest);
+    out
 }
 
 /// A hasher for normals' bit patterns (three words): the facets of every
@@ -362,9 +422,7 @@ impl CollisionConstraint {
     }
 
     pub fn new(occ: &Occupancy, obstacle: &BoxObstacle) -> Self {
-        let mut gens = obstacle.generators();
-        gens.extend(occ.generators.iter().copied());
-        gens.retain(|g| g.iter().any(|&x| x != 0.0));
+        let gens = merged_generators(obstacle.generators().iter().chain(&occ.generators));
         let mut normals: Vec<Vec3> = Vec::new();
         for i in 0..gens.len() {
             for j in i + 1..gens.len() {
@@ -821,6 +879,11 @@ pub struct MaxWork {
     pub scanned: usize,
 }
 
+/// Exact dyadic arithmetic for the unit tests (the soundness suites' helper).
+#[cfg(test)]
+#[path = "../../tests/common/exact.rs"]
+mod exact;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -980,10 +1043,15 @@ mod tests {
         assert!(checked == 12_000 && screens == 4_000);
     }
 
+    /// Every offset is at least the exact `Σ_g |n·g|` (dyadic arithmetic),
+    /// and at most a hair above it: random normals and generators with
+    /// zeros, subnormals and tiny values, and generators nearly orthogonal
+    /// to the normal, where the float dot product is mostly rounding.
     #[test]
-    fn facet_offsets_equal_the_interval_sums() {
+    fn facet_offsets_bound_the_exact_sums() {
+        use super::exact::Dy;
         let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(21);
-        let mut compared = 0usize;
+        let (mut compared, mut orthogonal) = (0usize, 0usize);
         for _ in 0..2_000 {
             let pick = |r: &mut rand_chacha::ChaCha8Rng| match r.gen_range(0..10) {
                 0 => 0.0,
@@ -993,18 +1061,22 @@ mod tests {
                 _ => r.gen_range(-1.0..1.0),
             };
             let normals: Vec<Vec3> = (0..r.gen_range(0..30)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
-            let gens: Vec<Vec3> = (0..r.gen_range(0..20)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
+            let mut gens: Vec<Vec3> = (0..r.gen_range(0..20)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
+            if let Some(n) = normals.first() {
+                let w: Vec3 = std::array::from_fn(|_| r.gen_range(-1.0..1.0));
+                gens.push(cross(n, &w));
+                orthogonal += 1;
+            }
             let d = facet_offsets(&normals, &gens);
             for (n, got) in normals.iter().zip(&d) {
-                let want = gens.iter().fold(0.0, |acc, g| {
-                    let dot = Interval::product_of_points(n[0], g[0]) + Interval::product_of_points(n[1], g[1]) + Interval::product_of_points(n[2], g[2]);
-                    add_up(acc, dot.mag())
-                });
-                assert_eq!(got.to_bits(), want.to_bits(), "normal {n:?}, generators {gens:?}");
+                let exact = gens.iter().fold(Dy::zero(), |acc, g| acc.add(&(0..3).fold(Dy::zero(), |dot, c| dot.add(&Dy::from_f64(n[c]).mul(&Dy::from_f64(g[c])))).abs()));
+                assert!(exact.le(&Dy::from_f64(*got)), "normal {n:?}, generators {gens:?}: {got} below the exact sum {}", exact.approx());
+                let l1: f64 = gens.iter().flatten().map(|x| x.abs()).sum();
+                assert!(*got <= exact.approx() * (1.0 + 1e-13) + 1e-15 * l1 + 1e-300, "normal {n:?}: {got} far above {}", exact.approx());
                 compared += 1;
             }
         }
-        assert!(compared > 20_000, "{compared}");
+        assert!(compared > 20_000 && orthogonal > 1_500, "{compared}, {orthogonal}");
     }
 
     /// The far-pair shortcut never changes the answer of the 15-axis test:
@@ -1028,7 +1100,7 @@ mod tests {
             let cb: Vec3 = std::array::from_fn(|i| ca[i] + dir[i] / dn * dist);
             let d = [cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]];
             let full = separating_axis_test(&d, &ga, &gb);
-            assert_eq!(boxes_may_intersect(&ca, &ga, &cb, &gb), full, "boxes {ha:?} {hb:?} at distance {dist} (shortcut reach {reach})");
+            assert_eq!(boxes_may_intersect(&ScaledBox::new(ca, ga), &ScaledBox::new(cb, gb)), full, "boxes {ha:?} {hb:?} at distance {dist} (shortcut reach {reach})");
             shortcut += (!full && dist > reach * (1.0 + 1e-6)) as usize;
             checked += 1;
         }

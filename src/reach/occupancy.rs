@@ -17,7 +17,7 @@
 //! values per axis), which only enlarges the set. Proof: `proofs/occupancy.md`.
 
 use crate::constraints::{k_factors_into, KPoly};
-use crate::interval::round::{add_up_nonneg, mul_up_nonneg};
+use crate::interval::round::{add_up, add_up_nonneg, mul_up_nonneg};
 use crate::model::Model;
 use crate::pz::{product_with_cutoff, MatMat, Pz};
 use crate::spatial::{Mat3, Vec3, IDENTITY};
@@ -279,25 +279,41 @@ fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>]
                 }
             }
         }
-        // The products h·x were rounded (error ≤ 2u|fl(h x)| per entry): an
-        // axis box of the summed errors covers them (a perturbed generator
-        // alone would not contain the exact one).
-        let mut err = [0.0f64; 3];
-        for g in &gens {
-            for c in 0..3 {
-                err[c] = add_up_nonneg(err[c], mul_up_nonneg(2.0 * crate::interval::round::UNIT_ROUNDOFF, g[c].abs()));
-            }
-        }
-        for c in 0..3 {
-            if err[c] > 0.0 {
-                let mut e = [0.0; 3];
-                e[c] = err[c];
-                gens.push(e);
-            }
-        }
-        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: box_excess(gens, max_generators) });
+        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(gens, max_generators) });
     }
     out
+}
+
+/// The products `h·x` that formed `gens` were rounded (error at most
+/// `2u|fl(h x)|` per entry, or `2^-1075` where the product underflows): an
+/// axis box of the summed errors covers them (a perturbed generator alone
+/// would not contain the exact one). With more than `max` generators, the
+/// `max − 3` largest are kept and the errors are added to the three boxed
+/// axis generators of [`box_excess`], whose sums (with the kept ones') give
+/// `Σ|g_c|` without another pass; otherwise they are three generators of
+/// their own, boxed with the rest if that makes more than `max`.
+fn with_rounding_boxed(mut gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
+    use crate::interval::round::{underflow_up, UNIT_ROUNDOFF};
+    let entries = 3 * gens.len();
+    let error = |abs_sum: f64| add_up(mul_up_nonneg(2.0 * UNIT_ROUNDOFF, abs_sum), underflow_up(entries));
+    if gens.len() > max && max >= 3 {
+        let mut out = box_excess(gens, max);
+        let keep = max - 3;
+        for c in 0..3 {
+            let abs_sum = out[..keep].iter().fold(out[keep + c][c], |acc, g| add_up_nonneg(acc, g[c].abs()));
+            out[keep + c][c] = add_up_nonneg(out[keep + c][c], error(abs_sum));
+        }
+        return out;
+    }
+    let err: [f64; 3] = std::array::from_fn(|c| if gens.is_empty() { 0.0 } else { error(gens.iter().fold(0.0, |acc, g| add_up_nonneg(acc, g[c].abs()))) });
+    for c in 0..3 {
+        if err[c] > 0.0 {
+            let mut e = [0.0; 3];
+            e[c] = err[c];
+            gens.push(e);
+        }
+    }
+    box_excess(gens, max)
 }
 
 #[cfg(test)]
