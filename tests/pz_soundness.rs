@@ -322,6 +322,51 @@ fn pz_restrict_contains_the_set_over_the_sub_range() {
 }
 
 #[test]
+fn pz_restrict_many_gives_each_range_its_own_restriction() {
+    // Several ranges at once (halves, quarters, points, the whole range):
+    // each result is the one `restrict` gives for that range alone, to the
+    // bit, whatever the other ranges are.
+    let compared = std::sync::atomic::AtomicUsize::new(0);
+    run_cases(200, |r| {
+        let p: Pz<3> = random_pz(r, GenOpts::default());
+        let pool = pool();
+        let v = pool[rand::Rng::gen_range(r, 0..pool.len())];
+        let count = rand::Rng::gen_range(r, 1..6);
+        let ranges: Vec<(f64, f64)> = (0..count)
+            .map(|_| match rand::Rng::gen_range(r, 0..4) {
+                0 => (-1.0, 1.0),
+                1 => {
+                    let s = moderate(r, 1.0);
+                    (s, s)
+                }
+                _ => {
+                    let (a, b) = (moderate(r, 1.0), moderate(r, 1.0));
+                    (a.min(b), a.max(b))
+                }
+            })
+            .collect();
+        let many = p.restrict_many(v, &ranges).map_err(|e| e.to_string())?;
+        if many.len() != ranges.len() {
+            return Err(format!("{} results for {} ranges", many.len(), ranges.len()));
+        }
+        for (&(lo, hi), got) in ranges.iter().zip(&many) {
+            let want = p.restrict(v, lo, hi).map_err(|e| e.to_string())?;
+            let bits = |q: &Pz<3>| (q.center().map(f64::to_bits), q.remainder().map(f64::to_bits), (0..q.len()).map(|i| (q.monomial(i), q.coeff(i).map(f64::to_bits))).collect::<Vec<_>>());
+            if bits(got) != bits(&want) {
+                return Err(format!("[{lo}, {hi}] among {ranges:?}: {got:?} vs {want:?}"));
+            }
+            compared.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        Ok(())
+    });
+    let compared = compared.into_inner();
+    assert!(compared >= 200, "{compared}");
+    let t = IndetId::time(0);
+    let p = Pz::from_terms([1.0], &[(vec![(t, 1)], [2.0])], [0.0]).unwrap();
+    assert!(p.restrict_many(t, &[(0.0, 0.5), (0.5, 1.5)]).is_err(), "a bad range among good ones");
+}
+
+#[test]
 fn pz_restrict_to_a_half_rescales_exactly_and_rejects_bad_ranges() {
     // 1 + 2t + 4t² over t ∈ [0, 1], with t = (1 + t')/2, is exactly
     // 3 + 3t' + t'²: the restriction keeps these coefficients up to the

@@ -239,6 +239,17 @@ impl<const N: usize> MonoAcc<N> {
         }
     }
 
+    /// The entry of `key` (a non-zero row of `w` words), appended with a zero
+    /// coefficient if new, and whether it is new: the bookkeeping of an
+    /// accumulation whose sums are formed elsewhere.
+    #[inline]
+    pub(crate) fn index_of(&mut self, key: &[u64]) -> (u32, bool) {
+        match self.probe(self.w, key) {
+            Ok(i) => (i as u32, false),
+            Err(s) => (self.append(s, key, [0.0; N]) as u32, true),
+        }
+    }
+
     /// Add `c` to the coefficient of `key` (a non-zero row of `w` words).
     #[inline]
     pub(crate) fn add(&mut self, key: &[u64], c: [f64; N]) {

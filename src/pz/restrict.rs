@@ -18,24 +18,69 @@ impl<const N: usize> Pz<N> {
     ///
     /// Each monomial `g x_v^a y` expands binomially into
     /// `Σ_b g C(a, b) c^(a−b) d^b x'_v^b y`; the coefficients of equal
-    /// exponents are summed in interval arithmetic, each kept at its
-    /// midpoint, and the radii go to the remainder (`|x'^β| ≤ 1`).
+    /// exponents are summed in floats, and the factors' radii and the sums'
+    /// rounding go to the remainder (`|x'^β| ≤ 1`).
     ///
     /// # Errors
     /// `Domain` unless `−1 ≤ lo ≤ hi ≤ 1` (NaN included).
     pub fn restrict(&self, v: IndetId, lo: f64, hi: f64) -> Result<Pz<N>> {
-        if !(-1.0 <= lo && lo <= hi && hi <= 1.0) {
+        Ok(self.restrict_many(v, &[(lo, hi)])?.pop().expect("one range, one set"))
+    }
+
+    /// [`Pz::restrict`] to each of several ranges, each result the same
+    /// floats as its own `restrict`: which output monomial every expanded
+    /// term goes to, and the per-degree sums of the coefficients' magnitudes
+    /// that bound the errors, do not depend on the range, so they are found
+    /// once for all of them.
+    ///
+    /// # Errors
+    /// As [`Pz::restrict`], for the first range that is not a sub-range of `[−1, 1]`.
+    pub fn restrict_many(&self, v: IndetId, ranges: &[(f64, f64)]) -> Result<Vec<Pz<N>>> {
+        if let Some((lo, hi)) = ranges.iter().find(|(lo, hi)| !(-1.0 <= *lo && lo <= hi && *hi <= 1.0)) {
             return Err(Error::domain(format!("restriction of {v:?} to [{lo}, {hi}]: need -1 <= lo <= hi <= 1")));
         }
         let Some(l) = self.vars.iter().position(|u| *u == v) else {
-            return Ok(self.clone());
+            return Ok(ranges.iter().map(|_| self.clone()).collect());
         };
+        let max_a = (0..self.len()).map(|i| lane(self.row(i), l)).max().unwrap_or(0) as usize;
+
+        // Where each expanded term `(i, b)` goes, in order: the centre
+        // (`None`) or an output entry, and whether it is the entry's first
+        // term (first arrivals set the order, as one table would).
+        let w = self.words();
+        let max_rows: usize = (0..self.len()).map(|i| lane(self.row(i), l) as usize + 1).sum();
+        let mut table = MonoAcc::<0>::new(w, max_rows);
+        let mut targets: Vec<Option<(u32, bool)>> = Vec::with_capacity(max_rows);
+        // Per degree `a`, `Σ |g|` over the monomials of that degree in `v`
+        // (upward): the error terms are then one product per degree.
+        let mut by_degree = vec![[0.0f64; N]; max_a + 1];
+        let mut key = vec![0u64; w];
+        for i in 0..self.len() {
+            let row = self.row(i);
+            let a = lane(row, l) as usize;
+            let g = self.coeffs[i];
+            for k in 0..N {
+                by_degree[a][k] = add_up_nonneg(by_degree[a][k], g[k].abs());
+            }
+            for b in 0..=a {
+                key.copy_from_slice(row);
+                set_lane(&mut key, l, b as u8);
+                targets.push(if key.iter().all(|&x| x == 0) { None } else { Some(table.index_of(&key)) });
+            }
+        }
+        let (rows, _, _) = table.into_parts();
+        let entries = rows.len() / w.max(1);
+        ranges.iter().map(|&(lo, hi)| Ok(self.restricted_with(l, lo, hi, max_a, &by_degree, &targets, &rows, entries, max_rows))).collect()
+    }
+
+    /// One range of [`Pz::restrict_many`], from its range-independent parts.
+    #[allow(clippy::too_many_arguments)]
+    fn restricted_with(&self, l: usize, lo: f64, hi: f64, max_a: usize, by_degree: &[[f64; N]], targets: &[Option<(u32, bool)>], rows: &[u64], entries: usize, max_rows: usize) -> Pz<N> {
         // Enclosures of the exact c and d (a sum or difference of two floats
         // may round; halving a float is exact unless it underflows).
         let (plo, phi) = (Interval::point(lo), Interval::point(hi));
         let c = (plo + phi) * Interval::point(0.5);
         let d = (phi - plo) * Interval::point(0.5);
-        let max_a = (0..self.len()).map(|i| lane(self.row(i), l)).max().unwrap_or(0) as usize;
         // factors[a][b] ∋ C(a, b) c^(a−b) d^b, by Pascal's rule on the
         // polynomials (c + d y)^a: each row from the previous by one product.
         let mut factors: Vec<Vec<Interval>> = vec![vec![Interval::ONE]];
@@ -50,53 +95,43 @@ impl<const N: usize> Pz<N> {
                 .collect();
             factors.push(row);
         }
-
         // Each factor as a float and the bound on its distance from the
         // exact one; per degree `a` the sums over `b` of `|f|` and of that
-        // bound, so the error terms below cost one product per monomial.
+        // bound, times the degree's `Σ |g|`.
         let mids: Vec<Vec<f64>> = factors.iter().map(|row| row.iter().map(|f| f.mid()).collect()).collect();
         let sum_up = |row: &[Interval], of: fn(Interval) -> f64| row.iter().fold(0.0, |acc, &f| add_up_nonneg(acc, of(f)));
-        let abs_sums: Vec<f64> = factors.iter().map(|row| sum_up(row, |f| f.mid().abs())).collect();
-        let rad_sums: Vec<f64> = factors.iter().map(|row| sum_up(row, Interval::rad)).collect();
-
-        // Accumulate per output row, in order of first arrival (the table
-        // only finds rows); the sums are plain floats, their errors bounded
-        // in aggregate below.
-        let w = self.words();
-        let max_rows: usize = (0..self.len()).map(|i| lane(self.row(i), l) as usize + 1).sum();
-        let mut table = MonoAcc::<N>::new(w, max_rows);
-        let mut center = self.center;
         let mut mags = self.center.map(f64::abs);
         let mut rad_err = [0.0f64; N];
-        let mut key = vec![0u64; w];
-        for i in 0..self.len() {
-            let row = self.row(i);
-            let a = lane(row, l) as usize;
-            let g = self.coeffs[i];
+        for (a, row) in factors.iter().enumerate() {
+            let (abs_sum, rad_sum) = (sum_up(row, |f| f.mid().abs()), sum_up(row, Interval::rad));
             for k in 0..N {
-                let ga = g[k].abs();
-                mags[k] = add_up_nonneg(mags[k], mul_up_nonneg(ga, abs_sums[a]));
-                rad_err[k] = add_up_nonneg(rad_err[k], mul_up_nonneg(ga, rad_sums[a]));
+                mags[k] = add_up_nonneg(mags[k], mul_up_nonneg(by_degree[a][k], abs_sum));
+                rad_err[k] = add_up_nonneg(rad_err[k], mul_up_nonneg(by_degree[a][k], rad_sum));
             }
-            for (b, &f) in mids[a].iter().enumerate() {
-                key.copy_from_slice(row);
-                set_lane(&mut key, l, b as u8);
+        }
+
+        // The sums are plain floats, in the order the terms arrive; their
+        // errors are bounded in aggregate below.
+        let mut center = self.center;
+        let mut coeffs = vec![[0.0f64; N]; entries];
+        let mut next = targets.iter();
+        for i in 0..self.len() {
+            let a = lane(self.row(i), l) as usize;
+            let g = self.coeffs[i];
+            for &f in &mids[a] {
                 let term: [f64; N] = std::array::from_fn(|k| g[k] * f);
-                if key.iter().all(|&x| x == 0) {
-                    for k in 0..N {
-                        center[k] += term[k];
-                    }
-                } else {
-                    table.add(&key, term);
+                match *next.next().expect("one target per expanded term") {
+                    None => (0..N).for_each(|k| center[k] += term[k]),
+                    Some((e, true)) => coeffs[e as usize] = term,
+                    Some((e, false)) => (0..N).for_each(|k| coeffs[e as usize][k] += term[k]),
                 }
             }
         }
-        let (rows, coeffs, _) = table.into_parts();
         // An output sums at most `max_a + 1` terms from monomials that differ
         // only in lane `v`, one product each, and the centre also the old
         // centre: every term goes through at most `max_a + 3` operations.
         let products: usize = max_rows;
         let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), dot_error_up(mags[k], max_a + 3, products)));
-        Ok(Pz::from_parts(self.vars.clone(), center, rows, coeffs, rem).prune())
+        Pz::from_parts(self.vars.clone(), center, rows.to_vec(), coeffs, rem).prune()
     }
 }

@@ -281,13 +281,9 @@ fn group_wrench(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Trac
     let st = states(model, &enc, s, b, mismatch);
     let (w, _) = wrench_and_rotations(model, &set_algebra(s), &enc, &st);
     let t = IndetId::time(first);
-    (first..end)
-        .map(|j| {
-            let (lo, hi) = member_range(&s.plan, first, end, j);
-            let part = |p: &Pz<3>| p.restrict(t, lo, hi).expect("a sub-range of [-1, 1]");
-            (ContactWrench { force: part(&w.force), moment: part(&w.moment) }, st.accel_dev)
-        })
-        .collect()
+    let ranges: Vec<(f64, f64)> = (first..end).map(|j| member_range(&s.plan, first, end, j)).collect();
+    let parts = |p: &Pz<3>| p.restrict_many(t, &ranges).expect("sub-ranges of [-1, 1]");
+    parts(&w.force).into_iter().zip(parts(&w.moment)).map(|(force, moment)| (ContactWrench { force, moment }, st.accel_dev)).collect()
 }
 
 /// Compute one interval's sets (`grouped`: its contact wrench and the
@@ -394,13 +390,10 @@ fn group_input(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Track
         return vec![tau];
     }
     let t = IndetId::time(first);
-    members
-        .iter()
-        .map(|&j| {
-            let (lo, hi) = member_range(&s.plan, first, end, j);
-            tau.iter().map(|p| p.restrict(t, lo, hi).expect("a sub-range of [-1, 1]")).collect()
-        })
-        .collect()
+    let ranges: Vec<(f64, f64)> = members.iter().map(|&j| member_range(&s.plan, first, end, j)).collect();
+    // Per joint, its torque restricted to every member's range; then per member.
+    let per_joint: Vec<Vec<Pz<1>>> = tau.iter().map(|p| p.restrict_many(t, &ranges).expect("sub-ranges of [-1, 1]")).collect();
+    (0..members.len()).map(|m| per_joint.iter().map(|parts| parts[m].clone()).collect()).collect()
 }
 
 /// Fill in the PZ-RNEA input of every interval that needs it, per group of

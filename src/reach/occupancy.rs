@@ -199,26 +199,24 @@ pub fn occupancy_of_group(model: &Model, alg: &crate::spatial::Pzs, rotations: &
     let frames: Vec<Vec<Option<usize>>> = members.iter().map(|m| box_frames(model, m.needed)).collect();
     let Some(last) = frames.iter().flatten().flatten().max().copied() else { return members.iter().map(|_| Vec::new()).collect() };
     let poses = pose_chain(model, alg, rotations, last);
-    members
-        .iter()
-        .zip(&frames)
-        .map(|(m, frames)| {
-            // Only the frames this member's boxes sit in are restricted.
-            let restricted: Vec<(Pz<3>, Pz<9>)> = poses
-                .iter()
-                .enumerate()
-                .map(|(f, (p, r))| {
-                    if frames.contains(&Some(f)) {
-                        let range = "occupancy_of_group: a member's range must lie in [-1, 1]";
-                        (p.restrict(time, m.lo, m.hi).expect(range), r.restrict(time, m.lo, m.hi).expect(range))
-                    } else {
-                        (Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))
-                    }
-                })
-                .collect();
-            swept_boxes(model, &restricted, frames, m.interval, max_generators)
-        })
-        .collect()
+    // Each frame is restricted only for the members whose boxes sit in it,
+    // to all of their ranges at once (`Pz::restrict_many`: the same floats
+    // as one restriction each).
+    let placeholder = || (Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)));
+    let mut restricted: Vec<Vec<(Pz<3>, Pz<9>)>> = members.iter().map(|_| (0..poses.len()).map(|_| placeholder()).collect()).collect();
+    for (f, (p, r)) in poses.iter().enumerate() {
+        let users: Vec<usize> = (0..members.len()).filter(|&m| frames[m].contains(&Some(f))).collect();
+        if users.is_empty() {
+            continue;
+        }
+        let ranges: Vec<(f64, f64)> = users.iter().map(|&m| (members[m].lo, members[m].hi)).collect();
+        let range = "occupancy_of_group: a member's range must lie in [-1, 1]";
+        let (ps, rs) = (p.restrict_many(time, &ranges).expect(range), r.restrict_many(time, &ranges).expect(range));
+        for ((&m, p), r) in users.iter().zip(ps).zip(rs) {
+            restricted[m][f] = (p, r);
+        }
+    }
+    members.iter().zip(&frames).zip(&restricted).map(|((m, frames), poses)| swept_boxes(model, poses, frames, m.interval, max_generators)).collect()
 }
 
 /// Poses `(p, R)` of the base and of each body's frame (and the object's),
