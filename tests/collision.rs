@@ -441,7 +441,7 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     let start = DesiredState { q: vec![0.3, -0.5, 0.2, -1.5, 0.1, 0.5, -0.2], qd: vec![0.2, -0.1, 0.15, 0.1, -0.2, 0.1, 0.05], qdd: vec![0.3; 7] };
     let reach = swept_sets(&model, &builtin_bounds(), &start, 16);
     let mut r = rng(12);
-    let (mut values, mut shared_terms, mut padded, mut padded_contact) = (0usize, 0usize, 0usize, 0usize);
+    let (mut values, mut shared_terms, mut padded, mut padded_contact, mut row_gradients) = (0usize, 0usize, 0usize, 0usize, 0usize);
     // Every swept box's centre over one monomial basis, as the collision set
     // evaluates them.
     let mut builder = waitr::constraints::BasisBuilder::new();
@@ -471,6 +471,20 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
                 shared_terms += b.len();
             }
             let cc = ContactConstraint::new(iv, 7, 0.6, 0.04, 1e-3);
+            // Gradients of only some rows: those rows are the floats of all
+            // rows' gradients (every mask of separation, slip, tip).
+            let mut all: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; 7]);
+            let v_all = cc.eval_pw(&pw, Some(&mut all));
+            for mask in 1..8u8 {
+                let want: [bool; 3] = std::array::from_fn(|row| mask >> row & 1 == 1);
+                let mut some: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; 7]);
+                let v = cc.eval_pw_rows(&pw, Some(&mut some), want);
+                assert_eq!([v.sep, v.slip, v.tip].map(f64::to_bits), [v_all.sep, v_all.slip, v_all.tip].map(f64::to_bits), "interval {} values, rows {want:?}", iv.index);
+                for row in (0..3).filter(|&row| want[row]) {
+                    assert_eq!(some[row].iter().map(|x| x.to_bits()).collect::<Vec<_>>(), all[row].iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "interval {} row {row} of {want:?}", iv.index);
+                    row_gradients += 1;
+                }
+            }
             let shared = cc.component_values(&pw);
             padded_contact += cc.is_padded(7) as usize;
             for (c, comp) in [&cc.fx, &cc.fy, &cc.fz, &cc.nx, &cc.ny].into_iter().enumerate() {
@@ -519,6 +533,7 @@ fn shared_monomial_values_equal_each_polynomial_bit_for_bit() {
     // Both loops of `KPolys::eval_pw` are compared: the padded one (terms of
     // at most four factors, which is every term here) and the general one.
     assert!(padded > 0 && padded_contact > 0, "{padded} of {} forces and {padded_contact} of {} wrenches padded", 20 * 16, 20 * 16);
+    assert_eq!(row_gradients, 20 * 16 * 12, "each of 3 rows in 4 of the 7 masks");
     assert!(boxes >= 16 * 10 && values == 20 * (3 * boxes + 8 * 16) && shared_terms > 20 * boxes, "{values} values, {boxes} boxes, {shared_terms} centre terms");
 }
 

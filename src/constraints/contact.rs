@@ -559,6 +559,15 @@ impl ContactConstraint {
     /// [`ContactConstraint::eval`] at the `k` of a power table shared by
     /// every constraint evaluated there; gradients only when asked for.
     pub fn eval_pw(&self, pw: &PowTable, grad: Option<&mut [Vec<f64>; 3]>) -> ContactValues {
+        self.eval_pw_rows(pw, grad, [true; 3])
+    }
+
+    /// [`ContactConstraint::eval_pw`] with the gradients of only the rows
+    /// `want` flags (separation, slip, tip) written: a component's gradient
+    /// is formed only if a wanted row uses it (separation `f_z`; slip `f_x`,
+    /// `f_y`, `f_z`; tip `n_x`, `n_y`, `f_z`), so the wanted rows are the
+    /// same floats. The other rows of `grad` are left as they were.
+    pub fn eval_pw_rows(&self, pw: &PowTable, grad: Option<&mut [Vec<f64>; 3]>, want: [bool; 3]) -> ContactValues {
         let n = pw.k.len();
         let comps = [&self.fx, &self.fy, &self.fz, &self.nx, &self.ny];
         let v = self.component_values(pw);
@@ -585,14 +594,21 @@ impl ContactConstraint {
                 heap.resize(5 * n, 0.0);
                 &mut heap
             };
-            for (c, gc) in g.chunks_exact_mut(n).enumerate() {
+            let used = [want[1], want[1], want.iter().any(|&w| w), want[2], want[2]];
+            for (c, gc) in g.chunks_exact_mut(n).enumerate().filter(|(c, _)| used[*c]) {
                 comps[c].poly.add_grad_pw(pw, 1.0, gc);
             }
             let gc = |c: usize, j: usize| g[c * n + j];
             for j in 0..n {
-                out[0][j] = -gc(2, j);
-                out[1][j] = dx2 * gc(0, j) + dy2 * gc(1, j) - mu2 * dz2 * gc(2, j);
-                out[2][j] = dnx2 * gc(3, j) + dny2 * gc(4, j) - r2 * dz2 * gc(2, j);
+                if want[0] {
+                    out[0][j] = -gc(2, j);
+                }
+                if want[1] {
+                    out[1][j] = dx2 * gc(0, j) + dy2 * gc(1, j) - mu2 * dz2 * gc(2, j);
+                }
+                if want[2] {
+                    out[2][j] = dnx2 * gc(3, j) + dny2 * gc(4, j) - r2 * dz2 * gc(2, j);
+                }
             }
         }
         ContactValues { sep: -lower_z + self.margin, slip: x2 + y2 - mu2 * z2, tip: nx2 + ny2 - r2 * z2 }

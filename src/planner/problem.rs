@@ -277,7 +277,7 @@ impl PlanningProblem {
             BlockKind::Contact(i) => {
                 let want: [bool; 3] = std::array::from_fn(&wants);
                 let mut cg = want.iter().any(|&w| w).then(|| scratch.gradients());
-                let v = self.contact[i].eval_pw(pw, cg.as_deref_mut());
+                let v = self.contact[i].eval_pw_rows(pw, cg.as_deref_mut(), want);
                 for (r, x) in [v.sep, v.slip, v.tip].into_iter().enumerate() {
                     if let Some(vals) = values.as_deref_mut() {
                         vals[r] = x + m;
