@@ -207,6 +207,13 @@ pub fn write_reports(out: &Path, results: &Results, summaries: &[TrialSummary]) 
     crate::report::write_plots(&out.join("plots"), results, summaries)
 }
 
+/// Jobs in increasing order of this rank take decreasing time on average
+/// (the committed experiment: straight-line WAITR trials took about twice
+/// as long as graph ones, which took longer than ARMOUR's).
+fn expected_cost_rank(spec: MethodSpec) -> u8 {
+    u8::from(spec.hlp != Hlp::Sl) + u8::from(spec.method != crate::planner::Method::Waitr)
+}
+
 /// Run the experiment; `progress` is called after each finished trial with
 /// `(done, total)`.
 ///
@@ -235,7 +242,7 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
     // The shard's first trial of each method also records its motion, for
     // the plot of certified bounds against true values (Fig. 3).
     let first = jobs.first().map(|j| j.0);
-    todo.par_iter().try_for_each(|&(trial, spec)| -> Result<()> {
+    let run_job = |trial: usize, spec: MethodSpec| -> Result<()> {
         let seed = trial_seed(opts.seed, trial);
         let world = random_world_held(model, Some(bounds), seed, &opts.world)?;
         let sys = trial_true_system(model, seed, trial);
@@ -254,6 +261,22 @@ pub fn run_experiment(model: &Model, bounds: &TrackingBounds, opts: &ExperimentO
         write_atomic(&dir.join("summary.json"), &serde_json::to_string_pretty(&out.summary).expect("summary serialises"))?;
         let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(d, total);
+        Ok(())
+    };
+    // The jobs that take longest on average go first, and each worker takes
+    // the next job as it becomes free, so the last ones to finish are short
+    // and the run does not end on one long trial with the other core idle.
+    // Each job has its own seed and files: the results do not depend on the
+    // order.
+    let mut order: Vec<usize> = (0..todo.len()).collect();
+    order.sort_by_key(|&i| (expected_cost_rank(todo[i].1), i));
+    let (next, failed) = (std::sync::atomic::AtomicUsize::new(0), std::sync::atomic::AtomicBool::new(false));
+    (0..rayon::current_num_threads()).into_par_iter().try_for_each(|_| -> Result<()> {
+        while !failed.load(std::sync::atomic::Ordering::Relaxed) {
+            let Some(&j) = order.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed)) else { break };
+            let (trial, spec) = todo[j];
+            run_job(trial, spec).inspect_err(|_| failed.store(true, std::sync::atomic::Ordering::Relaxed))?;
+        }
         Ok(())
     })?;
     let summaries: Vec<TrialSummary> = read_summaries(&opts.out)?.into_iter().filter(|s| s.trial < opts.trials && s.trial % shards == shard && opts.methods.iter().any(|m| m.name() == s.method)).collect();
