@@ -37,6 +37,14 @@ fn collision(c: &mut Criterion) {
     c.bench_function("reach: wrench + occupancy of the boxes the screen keeps near these 10 obstacles, 128 intervals", |b| {
         b.iter(|| waitr::reach::reach_iteration_among(&model, black_box(&start), &with_occ, &tb, &obstacles).unwrap())
     });
+    // As ARMOUR's planner forms them among these obstacles: the joint-state
+    // sets, the occupancy of the boxes the screen keeps, and the constraints.
+    c.bench_function("reach: occupancy of the boxes the screen keeps near these 10 obstacles, without the wrench, and their collision constraints", |b| {
+        b.iter(|| {
+            let r = waitr::reach::reach_iteration_among(&model, black_box(&start), &occ_only, &tb, &obstacles).unwrap();
+            waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles).len()
+        })
+    });
     c.bench_function("collision constraints: build for 10 obstacles x 11 boxes x 128 intervals", |b| {
         b.iter(|| r.intervals.iter().flat_map(|iv| iv.occupancy.iter().flat_map(|o| obstacles.iter().filter_map(move |ob| CollisionConstraint::relevant(o, ob)))).count())
     });
