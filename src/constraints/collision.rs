@@ -1043,6 +1043,51 @@ mod tests {
         assert!(checked == 12_000 && screens == 4_000);
     }
 
+    /// The merged generators span the same zonotope, up to the rounding up
+    /// of the summed axis lengths: along random directions (and the axes)
+    /// the exact support `Σ_g |n·g|` of the merged set is at least the
+    /// original's and at most a hair above it; no generator is zero and
+    /// at most one lies on each axis.
+    #[test]
+    fn merged_generators_keep_the_zonotope() {
+        use super::exact::Dy;
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut directions, mut merged_away) = (0usize, 0usize);
+        for _ in 0..2_000 {
+            let gens: Vec<Vec3> = (0..r.gen_range(0..16))
+                .map(|_| {
+                    let mut g: Vec3 = std::array::from_fn(|_| r.gen_range(-1.0..1.0));
+                    match r.gen_range(0..4) {
+                        0 => {
+                            let c = r.gen_range(0..3);
+                            g = std::array::from_fn(|i| if i == c { g[i] } else { 0.0 });
+                        }
+                        1 if r.gen_bool(0.2) => g = [0.0, -0.0, 0.0],
+                        _ => {}
+                    }
+                    g
+                })
+                .collect();
+            let merged = merged_generators(gens.iter());
+            merged_away += gens.len() - merged.len();
+            assert!(merged.iter().all(|g| g.iter().any(|&x| x != 0.0)), "a zero generator kept: {merged:?}");
+            for c in 0..3 {
+                let on_axis = merged.iter().filter(|g| g[c] != 0.0 && g.iter().filter(|&&x| x != 0.0).count() == 1).count();
+                assert!(on_axis <= 1, "axis {c} twice: {merged:?}");
+            }
+            let support = |set: &[Vec3], n: &Vec3| set.iter().fold(Dy::zero(), |acc, g| acc.add(&(0..3).fold(Dy::zero(), |dot, i| dot.add(&Dy::from_f64(n[i]).mul(&Dy::from_f64(g[i])))).abs()));
+            let mut normals: Vec<Vec3> = (0..8).map(|_| std::array::from_fn(|_| r.gen_range(-1.0..1.0))).collect();
+            normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+            for n in &normals {
+                let (before, after) = (support(&gens, n), support(&merged, n));
+                assert!(before.le(&after), "support along {n:?} shrank: {gens:?} -> {merged:?}");
+                assert!(after.approx() <= before.approx() * (1.0 + 1e-14) + 1e-300, "support along {n:?} grew: {} -> {}", before.approx(), after.approx());
+                directions += 1;
+            }
+        }
+        assert!(directions == 22_000 && merged_away > 1_000, "{directions}, {merged_away}");
+    }
+
     /// Every offset is at least the exact `Σ_g |n·g|` (dyadic arithmetic),
     /// and at most a hair above it: random normals and generators with
     /// zeros, subnormals and tiny values, and generators nearly orthogonal
