@@ -370,7 +370,7 @@ fn pz_restrict_many_gives_each_range_its_own_restriction() {
 fn pz_restrict_to_a_half_rescales_exactly_and_rejects_bad_ranges() {
     // 1 + 2t + 4t² over t ∈ [0, 1], with t = (1 + t')/2, is exactly
     // 3 + 3t' + t'²: the restriction keeps these coefficients up to the
-    // outward rounding of its interval sums, which goes to the remainder.
+    // rounding of its sums, which goes to the remainder.
     let t = IndetId::time(0);
     let p = Pz::from_terms([1.0], &[(vec![(t, 1)], [2.0]), (vec![(t, 2)], [4.0])], [0.0]).unwrap();
     let out = p.restrict(t, 0.0, 1.0).unwrap();
