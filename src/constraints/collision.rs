@@ -82,7 +82,7 @@ fn overlaps(model: &crate::model::Model, q: &[f64], obstacles: &[BoxObstacle], m
         let ca = [p[0] + wc[0], p[1] + wc[1], p[2] + wc[2]];
         let link_box = ScaledBox::new(ca, std::array::from_fn(|c| std::array::from_fn(|row| r[row][c] * b.half_extents[c])));
         for (i, ob) in obstacle_boxes.iter().enumerate() {
-            if link_box.may_intersect(ob) && found(&b.link, i) {
+            if boxes_may_intersect(&link_box, ob) && found(&b.link, i) {
                 return;
             }
         }
@@ -100,11 +100,6 @@ impl ScaledBox {
     fn new(centre: Vec3, axes: [Vec3; 3]) -> Self {
         let lengths = axes.map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt());
         ScaledBox { centre, axes, lengths }
-    }
-
-    /// [`boxes_may_intersect`] of `self` (the box with orthogonal axes) and `other`.
-    fn may_intersect(&self, other: &ScaledBox) -> bool {
-        boxes_may_intersect(self, other)
     }
 }
 

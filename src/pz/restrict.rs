@@ -69,13 +69,15 @@ impl<const N: usize> Pz<N> {
             }
         }
         let (rows, _, _) = table.into_parts();
-        let entries = rows.len() / w.max(1);
-        ranges.iter().map(|&(lo, hi)| Ok(self.restricted_with(l, lo, hi, max_a, &by_degree, &targets, &rows, entries, max_rows))).collect()
+        ranges.iter().map(|&(lo, hi)| Ok(self.restricted_with(l, lo, hi, &by_degree, &targets, &rows))).collect()
     }
 
-    /// One range of [`Pz::restrict_many`], from its range-independent parts.
-    #[allow(clippy::too_many_arguments)]
-    fn restricted_with(&self, l: usize, lo: f64, hi: f64, max_a: usize, by_degree: &[[f64; N]], targets: &[Option<(u32, bool)>], rows: &[u64], entries: usize, max_rows: usize) -> Pz<N> {
+    /// One range of [`Pz::restrict_many`], from its range-independent parts:
+    /// `by_degree` has one entry per degree up to the largest, `targets` one
+    /// per expanded term, `rows` the output rows.
+    fn restricted_with(&self, l: usize, lo: f64, hi: f64, by_degree: &[[f64; N]], targets: &[Option<(u32, bool)>], rows: &[u64]) -> Pz<N> {
+        let max_a = by_degree.len() - 1;
+        let entries = rows.len() / self.words();
         // Enclosures of the exact c and d (a sum or difference of two floats
         // may round; halving a float is exact unless it underflows).
         let (plo, phi) = (Interval::point(lo), Interval::point(hi));
@@ -130,7 +132,7 @@ impl<const N: usize> Pz<N> {
         // An output sums at most `max_a + 1` terms from monomials that differ
         // only in lane `v`, one product each, and the centre also the old
         // centre: every term goes through at most `max_a + 3` operations.
-        let products: usize = max_rows;
+        let products: usize = targets.len();
         let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), dot_error_up(mags[k], max_a + 3, products)));
         Pz::from_parts(self.vars.clone(), center, rows.to_vec(), coeffs, rem).prune()
     }

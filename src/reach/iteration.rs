@@ -392,8 +392,8 @@ fn group_input(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Track
     let t = IndetId::time(first);
     let ranges: Vec<(f64, f64)> = members.iter().map(|&j| member_range(&s.plan, first, end, j)).collect();
     // Per joint, its torque restricted to every member's range; then per member.
-    let per_joint: Vec<Vec<Pz<1>>> = tau.iter().map(|p| p.restrict_many(t, &ranges).expect("sub-ranges of [-1, 1]")).collect();
-    (0..members.len()).map(|m| per_joint.iter().map(|parts| parts[m].clone()).collect()).collect()
+    let mut per_joint: Vec<std::vec::IntoIter<Pz<1>>> = tau.iter().map(|p| p.restrict_many(t, &ranges).expect("sub-ranges of [-1, 1]").into_iter()).collect();
+    (0..members.len()).map(|_| per_joint.iter_mut().map(|parts| parts.next().expect("one part per member")).collect()).collect()
 }
 
 /// Fill in the PZ-RNEA input of every interval that needs it, per group of
