@@ -335,6 +335,47 @@ fn planner_hides_only_rows_that_no_k_makes_active() {
 }
 
 #[test]
+fn planner_rows_do_not_depend_on_the_facet_windows() {
+    // The collision rows rescan only the facets a constraint's last full
+    // scan kept near its point. Along walks of `k` with steps from 1e-6 to
+    // 0.5 (as an optimiser's iterates move), every value, gradient and Jᵀd
+    // must be the floats of a problem that scans every facet afresh (a clone
+    // starts with empty windows); also after the watched rows change.
+    let model = builtin();
+    let world = waitr::experiment::random_world(&model, waitr::experiment::trial_seed(0, 0), &waitr::experiment::WorldSettings::default()).unwrap();
+    let start = DesiredState { q: world.start.clone(), qd: vec![0.1, -0.1, 0.1, 0.1, -0.1, 0.1, 0.1], qdd: vec![0.1; 7] };
+    let mut problem = planner(&model, Method::Waitr, world.obstacles.clone()).problem(&start, &world.goal).unwrap();
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+    let mut r = common::rng(23);
+    let mut compared = 0usize;
+    for walk in 0..2 {
+        if walk == 1 {
+            // Windows stay keyed by constraint when the watched rows change.
+            watch_every_row(&mut problem);
+        }
+        let (m, n) = (problem.constraint_count(), 7);
+        let collision_rows = problem.watched_collision.iter().map(Vec::len).sum::<usize>();
+        assert!(collision_rows > 50, "{collision_rows} collision rows in view");
+        let mut k: Vec<f64> = (0..n).map(|_| r.gen_range(-0.5..0.5)).collect();
+        for _ in 0..60 {
+            let step = 10f64.powf(r.gen_range(-6.0..-0.3));
+            k.iter_mut().for_each(|x| *x = (*x + r.gen_range(-step..step)).clamp(-1.0, 1.0));
+            let d: Vec<f64> = (0..m).map(|_| if r.gen_bool(0.3) { r.gen_range(-5.0..5.0) } else { 0.0 }).collect();
+            let fresh = problem.clone();
+            let run = |p: &waitr::planner::PlanningProblem| {
+                let (mut values, mut jac, mut jtd) = (vec![f64::NAN; m], vec![f64::NAN; m * n], vec![f64::NAN; n]);
+                p.eval_constraints(&k, &mut values, Some(&mut jac));
+                p.jacobian_t_product(&k, &d, &mut jtd);
+                (bits(&values), bits(&jac), bits(&jtd))
+            };
+            assert!(run(&problem) == run(&fresh), "rows differ from a fresh scan at {k:?}");
+            compared += m;
+        }
+    }
+    assert!(compared > 120 * 100, "{compared} rows compared");
+}
+
+#[test]
 fn planner_watches_a_limit_row_the_optimiser_reads_as_violated() {
     // A torque row reads `0.1 · excess + margin` to the optimiser. One whose
     // bound over every `k` is −5 · margin N·m reads +0.5 · margin: below its

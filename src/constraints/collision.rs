@@ -8,7 +8,7 @@
 //! Proof: `proofs/collision_constraints.md`.
 
 use crate::constraints::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
-use crate::interval::round::{add_up, add_up_nonneg};
+use crate::interval::round::{add_up, add_up_nonneg, mul_up_nonneg, sub_down};
 use crate::interval::Interval;
 use crate::reach::Occupancy;
 use crate::spatial::Vec3;
@@ -164,10 +164,24 @@ pub struct CollisionConstraint {
 
 /// Facets stored column by column (`n_x`, `n_y`, `n_z`, `d`, each
 /// `len` long), so that the optimiser's scan over them runs in vector lanes.
-#[derive(Clone, Debug, Default)]
+/// Their `Debug` shows the contents, not the identity.
+#[derive(Clone, Default)]
 struct Facets {
+    /// Unique to this set of facets (clones share it): what a
+    /// [`FacetWindow`] filled from them is keyed by.
+    id: u64,
     len: usize,
     columns: Vec<f64>,
+    /// `≥ ‖n‖₂` of every normal, and `≥ |d_n|` of every finite offset
+    /// (the facet windows' bounds).
+    normal_bound: f64,
+    offset_bound: f64,
+}
+
+impl std::fmt::Debug for Facets {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Facets").field("len", &self.len).field("columns", &self.columns).field("normal_bound", &self.normal_bound).field("offset_bound", &self.offset_bound).finish()
+    }
 }
 
 impl Facets {
@@ -180,7 +194,14 @@ impl Facets {
             columns[2 * len + i] = n[2];
             columns[3 * len + i] = *d;
         }
-        Facets { len, columns }
+        // fl(x² + y² + z²) and its square root are within 5u of the exact
+        // values (and of 1e-300 for underflow): the factor covers both.
+        let squares = rows.iter().fold(0.0, |m: f64, (n, _)| m.max(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+        let normal_bound = squares.sqrt() * (1.0 + 1e-13) + 1e-300;
+        let offset_bound = rows.iter().filter(|(_, d)| d.is_finite()).fold(0.0, |m: f64, (_, d)| m.max(d.abs()));
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Facets { id, len, columns, normal_bound, offset_bound }
     }
 
     fn columns(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
@@ -202,6 +223,50 @@ impl Facets {
         let dot = x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2];
         (dot, dot.abs() - d[i])
     }
+}
+
+/// What [`CollisionConstraint::active_facet_windowed`] remembers of its
+/// last full scan: the constraint and point, and the facets that can hold
+/// the maximum at any point within `radius / normal_bound` of it. A window
+/// passed another constraint's facets starts afresh.
+#[derive(Clone, Debug)]
+pub struct FacetWindow {
+    /// Excess the points may move (m): the kept facets are those within
+    /// twice this (and the rounding slack) of the maximum.
+    radius: f64,
+    /// The [`Facets::id`] it was filled from (0: none).
+    owner: u64,
+    reference: Option<Vec3>,
+    kept: Vec<u32>,
+    /// The kept facets' `(n_x, n_y, n_z, d)`, next to each other.
+    rows: Vec<[f64; 4]>,
+    /// Scratch for the excesses of the facets kept during a full scan.
+    values: Vec<f64>,
+}
+
+impl FacetWindow {
+    /// An empty window of the given radius (the first scan fills it).
+    pub fn new(radius: f64) -> Self {
+        FacetWindow { radius, owner: 0, reference: None, kept: Vec::new(), rows: Vec::new(), values: Vec::new() }
+    }
+
+    /// Facets the last full scan kept (all facets can hold the maximum
+    /// only when this is the facet count).
+    pub fn kept(&self) -> usize {
+        self.kept.len()
+    }
+}
+
+/// Relative bound on one facet excess's rounding error at a point
+/// (`≥ 5u`, with room for the underflow of its three products; proof
+/// `collision_constraints.md`, "Facet windows").
+const WINDOW_SLACK: f64 = 1e-12;
+
+/// `‖a − b‖₂` in floats: within `5u` of the exact value (and `1e-300`
+/// of underflow), which the window test's factor covers.
+fn distance(a: &Vec3, b: &Vec3) -> f64 {
+    let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    (x * x + y * y + z * z).sqrt()
 }
 
 /// The axis-aligned hull of a swept box over every `k`: per axis, the
@@ -364,10 +429,94 @@ impl CollisionConstraint {
                 first = i;
             }
         }
+        // No facet improves on −∞ when all are NaN or have an infinite `d_n`.
+        self.facet_result(best, first, rel)
+    }
+
+    /// [`CollisionConstraint::active_facet`], bit for bit, scanning only the
+    /// facets `window` keeps: those that can hold the maximum anywhere within
+    /// its radius of the point it was last filled at. A point outside it (or
+    /// the first call) gets the full scan, which refills the window there.
+    ///
+    /// Every facet's excess moves by at most `‖n‖·‖rel − ref‖` between the
+    /// two points; a facet more than twice the radius (plus four rounding
+    /// slacks) below the reference maximum therefore stays strictly below
+    /// the reference maximiser's float value, so the first float maximum is
+    /// among the kept facets, which are scanned in their stored order
+    /// (proof `collision_constraints.md`, "Facet windows"; test
+    /// `windowed_scan_equals_the_full_scan`).
+    pub fn active_facet_windowed(&self, rel: &Vec3, window: &mut FacetWindow) -> (f64, Vec3) {
+        if !ordinary(rel) {
+            return self.active_facet(rel);
+        }
+        if window.owner != self.facets.id {
+            window.owner = self.facets.id;
+            window.reference = None;
+        }
+        if let Some(reference) = window.reference.filter(|r| self.facets.normal_bound * distance(rel, r) * (1.0 + 1e-13) + 1e-300 <= window.radius) {
+            debug_assert!(ordinary(&reference));
+            let mut best = f64::NEG_INFINITY;
+            let mut first = usize::MAX;
+            for (&i, row) in window.kept.iter().zip(&window.rows) {
+                let v = (row[0] * rel[0] + row[1] * rel[1] + row[2] * rel[2]).abs() - row[3];
+                if v > best {
+                    best = v;
+                    first = i as usize;
+                }
+            }
+            return self.facet_result(best, first, rel);
+        }
+        self.refill(rel, window)
+    }
+
+    /// The full scan at `rel` (an [`ordinary`] point), keeping in `window`
+    /// (in order, with copies of their rows) the facets within
+    /// `2·radius + 4·slack` of the maximum. One pass: a facet below the
+    /// running maximum less that margin is below the final one's.
+    fn refill(&self, rel: &Vec3, window: &mut FacetWindow) -> (f64, Vec3) {
+        let (x, y, z, d) = self.facets.columns();
+        let l1 = rel.iter().fold(0.0, |acc, c| add_up_nonneg(acc, c.abs()));
+        let radius = window.radius;
+        let slack = mul_up_nonneg(WINDOW_SLACK, add_up_nonneg(add_up_nonneg(add_up_nonneg(1.0, mul_up_nonneg(self.facets.normal_bound, l1)), mul_up_nonneg(2.0, radius)), self.facets.offset_bound));
+        let margin = add_up_nonneg(mul_up_nonneg(2.0, radius), mul_up_nonneg(4.0, slack));
+        let mut best = f64::NEG_INFINITY;
+        let mut first = usize::MAX;
+        let mut floor = f64::NEG_INFINITY;
+        window.kept.clear();
+        window.rows.clear();
+        window.values.clear();
+        for i in 0..self.facets.len {
+            let v = (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
+            if v > best {
+                best = v;
+                first = i;
+                floor = sub_down(best, margin);
+            }
+            if v >= floor {
+                window.kept.push(i as u32);
+                window.values.push(v);
+            }
+        }
+        let mut at = 0;
+        for j in 0..window.kept.len() {
+            if window.values[j] >= floor {
+                window.kept[at] = window.kept[j];
+                at += 1;
+            }
+        }
+        window.kept.truncate(at);
+        window.rows.extend(window.kept.iter().map(|&i| [x[i as usize], y[i as usize], z[i as usize], d[i as usize]]));
+        window.reference = Some(*rel);
+        self.facet_result(best, first, rel)
+    }
+
+    /// The value and signed direction of facet `first` holding `best`, or
+    /// `(−∞, 0)` when no facet exceeds −∞.
+    fn facet_result(&self, best: f64, first: usize, rel: &Vec3) -> (f64, Vec3) {
         if best == f64::NEG_INFINITY {
-            // No facet improves on −∞ (NaN or an infinite `d_n`).
             return (best, [0.0; 3]);
         }
+        let (x, y, z, _) = self.facets.columns();
         let (dot, v) = self.facets.dot_and_excess(first, rel);
         (v, [x[first], y[first], z[first]].map(|c| c * dot.signum()))
     }
@@ -945,6 +1094,66 @@ mod tests {
             checked += 1;
         }
         assert!(checked == 20_000 && ties > 1_000, "{ties} of {checked} facet sets had tied maxima");
+    }
+
+    /// The windowed scan gives the full scan's value and direction bit for
+    /// bit along random walks whose steps are far below, near and above the
+    /// window's radius: random unit normals with repeated rows (exact ties)
+    /// and offsets, infinite offsets, points on the axes, NaN and infinite
+    /// points, radii from 0 to ∞, and windows moved between constraints.
+    #[test]
+    fn windowed_scan_equals_the_full_scan() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(77);
+        let (mut checked, mut windowed, mut refilled, mut ties) = (0usize, 0usize, 0usize, 0usize);
+        let mut shared = FacetWindow::new(0.01);
+        for case in 0..400 {
+            let len = r.gen_range(0..60);
+            let mut rows: Vec<(Vec3, f64)> = Vec::with_capacity(len);
+            for _ in 0..len {
+                if !rows.is_empty() && r.gen_bool(0.15) {
+                    let (n, d) = rows[r.gen_range(0..rows.len())];
+                    rows.push((if r.gen_bool(0.5) { n.map(|x| -x) } else { n }, d));
+                    continue;
+                }
+                let mut n: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.1) { 0.0 } else { r.gen_range(-1.0..1.0) });
+                let norm = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                n = if norm > 1e-6 { n.map(|x| x / norm) } else { [0.0, 0.0, 1.0] };
+                let d = if r.gen_bool(0.03) { f64::INFINITY } else if r.gen_bool(0.1) && !rows.is_empty() { rows[0].1 } else { r.gen_range(0.0..0.1) };
+                rows.push((n, d));
+            }
+            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
+            let radius = [0.0, 1e-9, 1e-3, 0.01, 0.1, f64::INFINITY][case % 6];
+            let mut own = FacetWindow::new(radius);
+            // Every fourth case uses one window across constraints.
+            let window = if case % 4 == 0 { &mut shared } else { &mut own };
+            let mut p: Vec3 = std::array::from_fn(|_| r.gen_range(-0.2..0.2));
+            for step in 0..80 {
+                let scale = 10f64.powf(r.gen_range(-6.0..0.0)) * 0.1;
+                p = match step % 20 {
+                    7 => p.map(|x| if r.gen_bool(0.5) { 0.0 } else { x }),
+                    13 => p,
+                    19 if r.gen_bool(0.2) => [[f64::NAN, f64::INFINITY, -f64::INFINITY][r.gen_range(0..3)], p[1], p[2]],
+                    _ => std::array::from_fn(|c| if p[c].is_finite() { p[c] + r.gen_range(-scale..scale) } else { r.gen_range(-0.2..0.2) }),
+                };
+                let before = window.reference;
+                let got = con.active_facet_windowed(&p, window);
+                let want = con.active_facet(&p);
+                assert_eq!(got.0.to_bits(), want.0.to_bits(), "value at {p:?}, radius {radius}, case {case}");
+                assert_eq!(got.1.map(f64::to_bits), want.1.map(f64::to_bits), "direction at {p:?}, radius {radius}, case {case}");
+                if ordinary(&p) {
+                    if window.reference == Some(p) && before != Some(p) {
+                        refilled += 1;
+                    } else {
+                        windowed += 1;
+                    }
+                }
+                let excess: Vec<f64> = rows.iter().map(|(n, d)| (n[0] * p[0] + n[1] * p[1] + n[2] * p[2]).abs() - d).collect();
+                ties += (excess.iter().filter(|&&v| v == want.0).count() > 1) as usize;
+                checked += 1;
+            }
+        }
+        eprintln!("windowed scan: {checked} points, {windowed} from a window, {refilled} refills, {ties} tied maxima");
+        assert!(checked == 32_000 && windowed > 10_000 && refilled > 3_000 && ties > 1_000, "{windowed} windowed, {refilled} refills, {ties} ties of {checked}");
     }
 
     /// The axis screen's bound is the scan's own excess over the stored

@@ -8,6 +8,6 @@ pub mod contact;
 pub mod limits;
 
 pub use basis::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
-pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet, MaxWork};
+pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet, FacetWindow, MaxWork};
 pub use contact::{k_factors, k_factors_into, Component, ContactConstraint, ContactKind, ContactValues, KPoly, KPolys, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};

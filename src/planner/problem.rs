@@ -10,7 +10,7 @@
 //! re-evaluates every bound in interval arithmetic at the candidate `k`.
 
 use crate::certificate::{Bound, IntervalBounds};
-use crate::constraints::{CollisionConstraint, CollisionSet, ContactConstraint, LimitConstraint, LimitKind};
+use crate::constraints::{CollisionConstraint, CollisionSet, ContactConstraint, FacetWindow, LimitConstraint, LimitKind};
 use super::hlp::wrap_angle;
 use crate::trajectory::{poly3, DesiredState, PlanSettings, A, B, C};
 use rayon::prelude::*;
@@ -66,7 +66,33 @@ pub struct PlanningProblem {
     /// Per swept box of `collision`, the indices of its constraints the
     /// optimiser sees, by the same test.
     pub watched_collision: Vec<Vec<usize>>,
+    /// Per swept box, its watched constraints' facet windows (a cache: the
+    /// values do not depend on it).
+    windows: FacetWindows,
 }
+
+/// One window per collision constraint, one lock per swept box: the
+/// parallel blocks are one box each, so no two tasks wait on the same lock.
+/// A clone starts with empty windows; a window meeting other facets than
+/// it was filled from starts afresh, so the public fields may change.
+#[derive(Debug)]
+struct FacetWindows(Vec<std::sync::Mutex<Vec<FacetWindow>>>);
+
+impl FacetWindows {
+    fn new(collision: &CollisionSet) -> Self {
+        FacetWindows(collision.groups().iter().map(|g| std::sync::Mutex::new(vec![FacetWindow::new(FACET_WINDOW_RADIUS); g.constraints.len()])).collect())
+    }
+}
+
+impl Clone for FacetWindows {
+    fn clone(&self) -> Self {
+        FacetWindows(self.0.iter().map(|m| std::sync::Mutex::new(vec![FacetWindow::new(FACET_WINDOW_RADIUS); m.lock().map_or(0, |w| w.len())])).collect())
+    }
+}
+
+/// How far (m) a swept box's centre may move before its collision rows
+/// rescan every facet.
+const FACET_WINDOW_RADIUS: f64 = 0.005;
 
 /// What every block evaluates at one `k`: the powers of `k` and the
 /// collision set's basis monomials (each formed once, for every swept box).
@@ -178,8 +204,9 @@ impl PlanningProblem {
     pub fn new(objective: Objective, contact: Vec<ContactConstraint>, limits: Vec<LimitConstraint>, collision: CollisionSet, solver_margin: f64) -> Self {
         let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
         let watched_limits = (0..limits.len()).filter(|&i| !limit_never_active(&limits[i], solver_margin)).collect();
-        let watched_collision = collision.groups().iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
-        PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision }
+        let watched_collision: Vec<Vec<usize>> = collision.groups().iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
+        let windows = FacetWindows::new(&collision);
+        PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision, windows }
     }
 
     pub fn dof(&self) -> usize {
@@ -320,13 +347,18 @@ impl PlanningProblem {
                 } else {
                     (None, &mut [][..])
                 };
-                for (r, con) in watched.iter().map(|&i| &group.constraints[i]).enumerate() {
+                // A collision set replaced after construction may have more boxes.
+                let (mut guard, mut unshared) = (self.windows.0.get(g).map(|w| w.lock().unwrap_or_else(std::sync::PoisonError::into_inner)), Vec::new());
+                let windows: &mut Vec<FacetWindow> = guard.as_deref_mut().unwrap_or(&mut unshared);
+                windows.resize(group.constraints.len(), FacetWindow::new(FACET_WINDOW_RADIUS));
+                for (r, &i) in watched.iter().enumerate() {
+                    let con = &group.constraints[i];
                     let want = wants(r);
                     if values.is_none() && !want {
                         continue;
                     }
                     let rel: [f64; 3] = std::array::from_fn(|c| p[c] - con.obstacle_center[c]);
-                    let (best, dir) = con.active_facet(&rel);
+                    let (best, dir) = con.active_facet_windowed(&rel, &mut windows[i]);
                     if let Some(vals) = values.as_deref_mut() {
                         vals[r] = -COLLISION_ROW_SCALE * best + m;
                     }
