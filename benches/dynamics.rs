@@ -2,6 +2,10 @@
 //! 7-DOF model, and of one step of the closed-loop simulation built on them
 //! (the experiment's simulator). Results: `reports/bench/dynamics.md`.
 
+// The binary's allocator (`src/main.rs`): the benchmarks time what it runs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use waitr::dynamics::{crba, forward_dynamics, rnea, RneaInput};
 use waitr::interval::Interval;

@@ -1,6 +1,10 @@
 //! One planning iteration (reachable sets, constraints, optimisation,
 //! re-check, certificate) on the first standard world of `waitr bench`, and
 //! the optimiser's constraint evaluation there.
+
+// The binary's allocator (`src/main.rs`): the benchmarks time what it runs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use criterion::{criterion_group, criterion_main, Criterion};
 use waitr::control::TrackingBounds;
 use waitr::planner::hlp::{HighLevelPlanner, StraightLine};

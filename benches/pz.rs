@@ -2,6 +2,10 @@
 //!
 //! Monomial-product throughput = (n_p + 1)(n_q + 1) pairs / median time.
 
+// The binary's allocator (`src/main.rs`): the benchmarks time what it runs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use waitr::pz::*;
 

@@ -1,6 +1,10 @@
 //! One planning iteration's reachable sets and contact constraints on the
 //! built-in model (128 intervals, 7 joints + object). Results: `reports/bench/reach.md`.
 
+// The binary's allocator (`src/main.rs`): the benchmarks time what it runs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use waitr::constraints::ContactConstraint;
 use waitr::control::{Gains, TrackingBounds};
