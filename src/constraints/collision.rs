@@ -231,8 +231,9 @@ impl Facets {
 /// passed another constraint's facets starts afresh.
 #[derive(Clone, Debug)]
 pub struct FacetWindow {
-    /// Excess the points may move (m): the kept facets are those within
-    /// twice this (and the rounding slack) of the maximum.
+    /// How far (m) a facet's excess may move, `‖n‖` times the distance from
+    /// the point of the last full scan: the kept facets are those within
+    /// twice this (and the rounding slack) of the maximum there.
     radius: f64,
     /// The [`Facets::id`] it was filled from (0: none).
     owner: u64,

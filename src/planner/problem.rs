@@ -66,8 +66,8 @@ pub struct PlanningProblem {
     /// Per swept box of `collision`, the indices of its constraints the
     /// optimiser sees, by the same test.
     pub watched_collision: Vec<Vec<usize>>,
-    /// Per swept box, its watched constraints' facet windows (a cache: the
-    /// values do not depend on it).
+    /// Per swept box, one facet window per collision constraint (a cache:
+    /// no value depends on it).
     windows: FacetWindows,
 }
 
