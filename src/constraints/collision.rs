@@ -241,14 +241,14 @@ pub struct FacetWindow {
     kept: Vec<u32>,
     /// The kept facets' `(n_x, n_y, n_z, d)`, next to each other.
     rows: Vec<[f64; 4]>,
-    /// Scratch for the excesses of the facets kept during a full scan.
-    values: Vec<f64>,
+    /// Scratch of a full scan: the facets it kept so far, with their excesses.
+    seen: Vec<(u32, f64)>,
 }
 
 impl FacetWindow {
     /// An empty window of the given radius (the first scan fills it).
     pub fn new(radius: f64) -> Self {
-        FacetWindow { radius, owner: 0, reference: None, kept: Vec::new(), rows: Vec::new(), values: Vec::new() }
+        FacetWindow { radius, owner: 0, reference: None, kept: Vec::new(), rows: Vec::new(), seen: Vec::new() }
     }
 
     /// Facets the last full scan kept (all facets can hold the maximum
@@ -475,7 +475,6 @@ impl CollisionConstraint {
     /// `2·radius + 4·slack` of the maximum. One pass: a facet below the
     /// running maximum less that margin is below the final one's.
     fn refill(&self, rel: &Vec3, window: &mut FacetWindow) -> (f64, Vec3) {
-        let (x, y, z, d) = self.facets.columns();
         let l1 = rel.iter().fold(0.0, |acc, c| add_up_nonneg(acc, c.abs()));
         let radius = window.radius;
         let slack = mul_up_nonneg(WINDOW_SLACK, add_up_nonneg(add_up_nonneg(add_up_nonneg(1.0, mul_up_nonneg(self.facets.normal_bound, l1)), mul_up_nonneg(2.0, radius)), self.facets.offset_bound));
@@ -483,30 +482,26 @@ impl CollisionConstraint {
         let mut best = f64::NEG_INFINITY;
         let mut first = usize::MAX;
         let mut floor = f64::NEG_INFINITY;
-        window.kept.clear();
-        window.rows.clear();
-        window.values.clear();
+        window.seen.clear();
         for i in 0..self.facets.len {
-            let v = (x[i] * rel[0] + y[i] * rel[1] + z[i] * rel[2]).abs() - d[i];
+            let v = self.facets.dot_and_excess(i, rel).1;
             if v > best {
                 best = v;
                 first = i;
                 floor = sub_down(best, margin);
             }
             if v >= floor {
-                window.kept.push(i as u32);
-                window.values.push(v);
+                window.seen.push((i as u32, v));
             }
         }
-        let mut at = 0;
-        for j in 0..window.kept.len() {
-            if window.values[j] >= floor {
-                window.kept[at] = window.kept[j];
-                at += 1;
-            }
-        }
-        window.kept.truncate(at);
-        window.rows.extend(window.kept.iter().map(|&i| [x[i as usize], y[i as usize], z[i as usize], d[i as usize]]));
+        window.seen.retain(|&(_, v)| v >= floor);
+        window.kept.clear();
+        window.kept.extend(window.seen.iter().map(|&(i, _)| i));
+        window.rows.clear();
+        window.rows.extend(window.kept.iter().map(|&i| {
+            let (n, d) = self.facets.get(i as usize);
+            [n[0], n[1], n[2], d]
+        }));
         window.reference = Some(*rel);
         self.facet_result(best, first, rel)
     }

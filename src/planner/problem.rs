@@ -79,14 +79,16 @@ pub struct PlanningProblem {
 struct FacetWindows(Vec<std::sync::Mutex<Vec<FacetWindow>>>);
 
 impl FacetWindows {
-    fn new(collision: &CollisionSet) -> Self {
-        FacetWindows(collision.groups().iter().map(|g| std::sync::Mutex::new(vec![FacetWindow::new(FACET_WINDOW_RADIUS); g.constraints.len()])).collect())
+    /// Empty windows for `boxes` swept boxes (each box's are made at its
+    /// first evaluation).
+    fn new(boxes: usize) -> Self {
+        FacetWindows((0..boxes).map(|_| std::sync::Mutex::new(Vec::new())).collect())
     }
 }
 
 impl Clone for FacetWindows {
     fn clone(&self) -> Self {
-        FacetWindows(self.0.iter().map(|m| std::sync::Mutex::new(vec![FacetWindow::new(FACET_WINDOW_RADIUS); m.lock().map_or(0, |w| w.len())])).collect())
+        FacetWindows::new(self.0.len())
     }
 }
 
@@ -205,7 +207,7 @@ impl PlanningProblem {
         let watched_contact = (0..contact.len()).filter(|&i| !contact_never_active(&contact[i], solver_margin)).collect();
         let watched_limits = (0..limits.len()).filter(|&i| !limit_never_active(&limits[i], solver_margin)).collect();
         let watched_collision: Vec<Vec<usize>> = collision.groups().iter().map(|g| (0..g.constraints.len()).filter(|&i| !collision_never_active(&g.constraints[i], solver_margin)).collect()).collect();
-        let windows = FacetWindows::new(&collision);
+        let windows = FacetWindows::new(collision.groups().len());
         PlanningProblem { objective, contact, limits, collision, solver_margin, watched_contact, watched_limits, watched_collision, windows }
     }
 
