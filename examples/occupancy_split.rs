@@ -6,7 +6,8 @@
 //! first grouping listed. Group `0` times the same sets without occupancy.
 //!
 //! `RAYON_NUM_THREADS=1 cargo run --release --example occupancy_split`
-//! (`SPLITS=1,0,2,4,8` chooses the groupings, `REPS=n` repeats each).
+//! (`SPLITS=1,0,2,4,8` chooses the groupings, `REPS=n` repeats each, `CAP=n`
+//! sets the pose chain's monomial cap).
 use waitr::control::TrackingBounds;
 use waitr::experiment::{random_world, trial_seed, WorldSettings};
 use waitr::planner::hlp::StraightLine;
@@ -37,6 +38,9 @@ fn main() {
         rs.wrench = false;
         rs.input = false;
         rs.occupancy_split = split.max(1);
+        if let Some(cap) = std::env::var("CAP").ok().and_then(|x| x.parse().ok()) {
+            rs.occupancy_reduce.max_monomials = cap;
+        }
         if split == 0 {
             rs.occupancy_generators = 0;
         }

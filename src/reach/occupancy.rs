@@ -107,16 +107,10 @@ fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
         order.select_nth_unstable(keep - 1);
         order[..keep].sort_unstable();
     }
-    let mut kept = vec![false; gens.len()];
-    for &(_, i) in &order[..keep] {
-        kept[i as usize] = true;
-    }
-    let mut boxed = [0.0f64; 3];
-    for (g, _) in gens.iter().zip(&kept).filter(|(_, &k)| !k) {
-        for c in 0..3 {
-            boxed[c] = add_up_nonneg(boxed[c], g[c].abs());
-        }
-    }
+    // The rest, in their original order: the runs between the kept indices.
+    let mut kept: Vec<u32> = order[..keep].iter().map(|&(_, i)| i).collect();
+    kept.sort_unstable();
+    let boxed = abs_sums_up_except(&gens, &kept);
     let mut out: Vec<Vec3> = order[..keep].iter().map(|&(_, i)| gens[i as usize]).collect();
     for c in 0..3 {
         let mut e = [0.0; 3];
@@ -124,6 +118,24 @@ fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
         out.push(e);
     }
     out
+}
+
+/// Upward sums per axis of `|g_c|` over the generators whose indices are
+/// not in `skip` (ascending), in their order. Three scalar accumulators and
+/// runs of consecutive indices: the loop's only dependence is each axis's
+/// own rounded sum.
+fn abs_sums_up_except(gens: &[Vec3], skip: &[u32]) -> [f64; 3] {
+    let (mut s0, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
+    let mut from = 0usize;
+    for end in skip.iter().map(|&i| i as usize).chain(std::iter::once(gens.len())) {
+        for g in &gens[from..end] {
+            s0 = add_up_nonneg(s0, g[0].abs());
+            s1 = add_up_nonneg(s1, g[1].abs());
+            s2 = add_up_nonneg(s2, g[2].abs());
+        }
+        from = end + 1;
+    }
+    [s0, s1, s2]
 }
 
 /// The pose-chain frame of every collision box that is wanted (`needed`
@@ -253,8 +265,9 @@ fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>]
     for (b, frame) in model.collision_boxes.iter().zip(frames) {
         let Some(frame) = frame else { continue };
         let (pb, rb) = &poses[*frame];
-        let mut gens = Vec::new();
         let centre_pz = pb.add(&rb.mul_vec(&Pz::constant(b.center)));
+        // Room for every generator pushed below and the three of the rounding.
+        let mut gens = Vec::with_capacity(centre_pz.len() + 3 + 3 * (rb.len() + 4) + 3);
         let centre = split(&centre_pz, n, &mut gens);
         for c in 0..3 {
             let h = b.half_extents[c];
