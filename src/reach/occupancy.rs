@@ -121,9 +121,9 @@ fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
 }
 
 /// Upward sums per axis of `|g_c|` over the generators whose indices are
-/// not in `skip` (ascending), in their order. Three scalar accumulators and
-/// runs of consecutive indices: the loop's only dependence is each axis's
-/// own rounded sum.
+/// not in `skip` (ascending, distinct), in their order. Three scalar
+/// accumulators and runs of consecutive indices: the loop's only dependence
+/// is each axis's own rounded sum.
 fn abs_sums_up_except(gens: &[Vec3], skip: &[u32]) -> [f64; 3] {
     let (mut s0, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
     let mut from = 0usize;
