@@ -7,11 +7,12 @@ mod common;
 use common::{c_norm, coordinate_descent, rng, sample_true, Tally};
 use rand::Rng;
 use rayon::prelude::*;
-use waitr::control::{Gains, RobustController, TrackingBounds};
-use waitr::dynamics::{certify_eigen_bounds, crba, eigen_bounds_cached, CacheStatus, EigenBoundOptions};
+use waitr::control::{Gains, MismatchBound, RobustController, TrackingBounds};
+use waitr::dynamics::{certify_eigen_bounds, crba, eigen_bounds_cached, rnea, CacheStatus, EigenBoundOptions, RneaInput};
+use waitr::interval::{IVec3, Interval};
 use waitr::model::{builtin, Inertial, Model};
 use waitr::sim::simulate_chain;
-use waitr::spatial::Float;
+use waitr::spatial::{Float, Intervals};
 use waitr::trajectory::{DesiredState, Plan, PlanSettings};
 
 
@@ -182,7 +183,7 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
 /// largest); every `|u_j|` the controller applies stays under the bound.
 #[test]
 fn control_resting_input_bound_covers_the_controller_holding_a_pose() {
-    use waitr::control::{resting_input_bound, MismatchBound};
+    use waitr::control::resting_input_bound;
     let model = builtin();
     let n = model.dof();
     let tb = TrackingBounds::certified(&model).unwrap();
@@ -244,4 +245,120 @@ fn control_resting_input_bound_covers_the_controller_holding_a_pose() {
     assert!(beyond > 0, "no sampled state had h < 0");
     // The bound is not vacuous: somewhere the controller comes close to it.
     assert!(worst > 0.8, "the bound is far above every applied input (worst ratio {worst})");
+}
+
+/// A state `(q, q̇, q̇_a, q̈_a)` drawn from joint limits and rates up to 2.
+fn random_state(model: &Model, r: &mut impl Rng) -> [Vec<f64>; 4] {
+    let n = model.dof();
+    let mut rates = || (0..n).map(|_| r.gen_range(-2.0..2.0)).collect::<Vec<f64>>();
+    let (qd, qd_a, qdd_a) = (rates(), rates(), rates());
+    [random_q(model, r), qd, qd_a, qdd_a]
+}
+
+/// True parameters anywhere in the box, entry by entry (each at an end with
+/// probability 0.3, else inside; inertia kept symmetric): the deviation route
+/// holds for every member of the box, physical or not.
+fn sample_box_member(model: &Model, r: &mut impl Rng) -> Vec<waitr::model::BodyParams<waitr::spatial::Intervals>> {
+    let mut pick = |iv: Interval| {
+        let t: f64 = if r.gen_bool(0.3) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
+        Interval::point((iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi()))
+    };
+    model
+        .bodies_box()
+        .map(|b| {
+            let mut inertia = b.inertia;
+            for i in 0..3 {
+                for j in i..3 {
+                    let both = b.inertia.0[i][j].intersection(b.inertia.0[j][i]).expect("a symmetric inertia box");
+                    let x = pick(both);
+                    inertia.0[i][j] = x;
+                    inertia.0[j][i] = x;
+                }
+            }
+            waitr::model::BodyParams { mass: pick(b.mass), com: IVec3(b.com.0.map(&mut pick)), inertia }
+        })
+        .collect()
+}
+
+/// The builtin model with the centres of mass of three links uncertain by
+/// ±2 mm per axis: the mismatch bound then takes its fallback route.
+fn model_with_uncertain_com() -> Model {
+    let mut m = builtin();
+    for j in [1, 3, 5] {
+        let c = &mut m.joints[j].uncertainty.com;
+        c.0 = c.0.map(|x| x + Interval::new(-0.002, 0.002).unwrap());
+    }
+    m
+}
+
+/// (M1)–(M3) of `proofs/control_mismatch.md` directly: at sampled point
+/// states, the exact torque of sampled true parameters (enclosed by the
+/// interval RNEA at those point parameters) differs from the float nominal
+/// torque the controller applies by at most `ρ_j`, for the linear route
+/// (the builtin model) and the fallback (uncertain centres of mass). The
+/// largest ratio must come near 1, so a bound that lost a term would fail.
+#[test]
+fn control_mismatch_bound_contains_the_true_mismatch_of_sampled_parameters() {
+    for (name, model) in [("linear", builtin()), ("fallback", model_with_uncertain_com())] {
+        let mismatch = MismatchBound::new(&model);
+        let nominal = model.nominal_params(&Float);
+        let tally = Tally::new("control_mismatch");
+        let mut r = rng(if name == "linear" { 71 } else { 72 });
+        let mut worst: f64 = 0.0;
+        for _ in 0..150 {
+            let [q, qd, qa, qdd] = random_state(&model, &mut r);
+            let pt = |v: &[f64]| v.iter().map(|&x| Interval::point(x)).collect::<Vec<_>>();
+            let (iq, iqd, iqa, iqdd) = (pt(&q), pt(&qd), pt(&qa), pt(&qdd));
+            let rho = mismatch.rho(&iq, &iqd, &iqa, &iqdd);
+            let tau_nom = rnea(&Float, &model, &nominal, &RneaInput { q: &q, qd: &qd, qd_aux: Some(&qa), qdd: &qdd, gravity: true }).tau;
+            for _ in 0..20 {
+                let truth = sample_box_member(&model, &mut r);
+                let exact = rnea(&Intervals, &model, &truth, &RneaInput { q: &iq, qd: &iqd, qd_aux: Some(&iqa), qdd: &iqdd, gravity: true }).tau;
+                for j in 0..model.dof() {
+                    let w = (exact[j] - Interval::point(tau_nom[j])).mag();
+                    tally.check(w <= rho[j]);
+                    worst = worst.max(w / rho[j]);
+                }
+            }
+        }
+        tally.finish(150 * 20 * 7);
+        eprintln!("control_mismatch ({name}): the largest sampled mismatch is {worst:.3} of ρ");
+        assert!(worst > 0.5, "{name}: the sampled mismatch reaches only {worst:.3} of ρ");
+    }
+}
+
+/// (M4) directly: `ρ` at a point of a state box is at most `ρ` over the box,
+/// joint by joint, for boxes of widths up to 0.05 and points at their
+/// corners and inside (linear route and fallback).
+#[test]
+fn control_mismatch_bound_is_monotone_in_the_state_box() {
+    for (seed, model) in [(73, builtin()), (74, model_with_uncertain_com())] {
+        let mismatch = MismatchBound::new(&model);
+        let tally = Tally::new("control_mismatch_monotone");
+        let mut r = rng(seed);
+        for _ in 0..60 {
+            let centre = random_state(&model, &mut r);
+            let width: f64 = if r.gen_bool(0.2) { 0.0 } else { r.gen_range(0.0..0.05) };
+            let boxes: Vec<Vec<Interval>> = centre.iter().map(|v| v.iter().map(|&x| Interval::new(x - width, x + width).unwrap()).collect()).collect();
+            let over_box = mismatch.rho(&boxes[0], &boxes[1], &boxes[2], &boxes[3]);
+            for _ in 0..10 {
+                let point: Vec<Vec<Interval>> = boxes
+                    .iter()
+                    .map(|b| {
+                        b.iter()
+                            .map(|iv| {
+                                let t: f64 = if r.gen_bool(0.4) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
+                                Interval::point((iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi()))
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let at_point = mismatch.rho(&point[0], &point[1], &point[2], &point[3]);
+                for j in 0..model.dof() {
+                    tally.check(at_point[j] <= over_box[j]);
+                }
+            }
+        }
+        tally.finish(60 * 10 * 7);
+    }
 }
