@@ -262,3 +262,64 @@ fn shared_kinematics_rnea_equals_each_rnea_alone() {
     let refused = std::panic::catch_unwind(|| rnea_shared_kinematics(&Float, &[(&model, nominal_f.as_slice()), (&moved, nominal_f.as_slice())], &RneaInput { q: &[0.0; 7], qd: &[0.0; 7], qd_aux: None, qdd: &[0.0; 7], gravity: true }));
     assert!(refused.is_err(), "models with other kinematics must be refused");
 }
+
+/// The PZ-RNEA as the reach sets run it (Taylor degree, reduction and
+/// product cutoff of `ReachSettings::for_model`) encloses the float RNEA at
+/// sampled points of its indeterminates and sampled true parameters: every
+/// torque and the object's contact force and moment, from `rnea` and from
+/// `object_wrench_and_rotations` (what the reach sets call). Each state is a PZ
+/// correlated through the plan parameters `k` (shared by `q`, `q̇` and
+/// `q̈`) plus an error indeterminate of its own, with a separate `q̇_a` on
+/// half of the sets; the PZ is sliced at the sampled point (`Pz::slice`,
+/// sound) and its enclosing interval must contain the float value.
+#[test]
+fn pz_rnea_encloses_float_rnea_at_sampled_points_and_parameters() {
+    use waitr::pz::{IndetId, Pz, TaylorOptions};
+    use waitr::spatial::Pzs;
+    let model = builtin();
+    let n = model.dof();
+    let s = waitr::reach::ReachSettings::for_model(&model);
+    let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
+    let alg = Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff };
+    let pparams = model.interval_params(&alg);
+    let tally = Tally::new("pz_rnea");
+    let mut r = rng(9);
+    for set_no in 0..48 {
+        let centre = [random_state(&mut r, n, 2.5), random_state(&mut r, n, 1.2), random_state(&mut r, n, 4.0), random_state(&mut r, n, 1.2)];
+        // Per joint and signal (q, q̇, q̈, q̇_a): a k-term and an error term
+        // of its own (any distinct indeterminate serves; q̇_a's is a time one).
+        let widths: Vec<[f64; 2]> = (0..4).map(|_| [r.gen_range(0.0..0.05), r.gen_range(0.0..0.02)]).collect();
+        let err_id = [IndetId::tracking_pos, IndetId::tracking_vel, IndetId::tracking_acc, IndetId::time];
+        let signal = |s: usize, j: usize| -> Pz<1> {
+            Pz::scalar_linear(centre[s][j], widths[s][0], IndetId::k(j)).add(&Pz::scalar_linear(0.0, widths[s][1], err_id[s](j)))
+        };
+        let pz: Vec<Vec<Pz<1>>> = (0..4).map(|s| (0..n).map(|j| signal(s, j)).collect()).collect();
+        let with_aux = set_no % 2 == 0;
+        let input = RneaInput { q: &pz[0], qd: &pz[1], qd_aux: with_aux.then_some(&pz[3][..]), qdd: &pz[2], gravity: true };
+        let out = rnea(&alg, &model, &pparams, &input);
+        let (pf, pm) = out.contact.as_ref().expect("the built-in model has an object");
+        // What the reach sets call: the object's wrench alone.
+        let ((of, om), _) = waitr::dynamics::object_wrench_and_rotations(&alg, &model, &pparams, &input);
+        for sample in 0..60 {
+            let vertex = sample % 4 == 0;
+            let mut unit = || if vertex { if r.gen_bool(0.5) { -1.0 } else { 1.0 } } else { r.gen_range(-1.0..=1.0) };
+            let k: Vec<f64> = (0..n).map(|_| unit()).collect();
+            let e: Vec<Vec<f64>> = (0..4).map(|_| (0..n).map(|_| unit()).collect()).collect();
+            let mut values: Vec<(IndetId, f64)> = (0..n).map(|j| (IndetId::k(j), k[j])).collect();
+            for j in 0..n {
+                values.extend((0..4).map(|s| (err_id[s](j), e[s][j])));
+            }
+            let at = |s: usize| -> Vec<f64> { (0..n).map(|j| centre[s][j] + widths[s][0] * k[j] + widths[s][1] * e[s][j]).collect() };
+            let (q, qd, qdd, qa) = (at(0), at(1), at(2), at(3));
+            let params = Model::params_from(&Float, &sample_inertials(&model, &mut r, vertex));
+            let f = rnea(&Float, &model, &params, &RneaInput { q: &q, qd: &qd, qd_aux: with_aux.then_some(&qa[..]), qdd: &qdd, gravity: true });
+            let (ff, fm) = f.contact.unwrap();
+            let sliced = |p: &Pz<1>| p.slice(&values).expect("values in [-1, 1]").to_interval();
+            let sliced3 = |p: &Pz<3>| p.slice(&values).expect("values in [-1, 1]").interval();
+            let (sf, sm, wf, wm) = (sliced3(pf), sliced3(pm), sliced3(&of), sliced3(&om));
+            let ok = (0..n).all(|j| sliced(&out.tau[j]).contains(f.tau[j])) && (0..3).all(|c| sf[c].contains(ff[c]) && sm[c].contains(fm[c]) && wf[c].contains(ff[c]) && wm[c].contains(fm[c]));
+            assert!(tally.check(ok), "PZ-RNEA missed a sample (set {set_no}, sample {sample})");
+        }
+    }
+    tally.finish(48 * 60);
+}
