@@ -362,3 +362,56 @@ fn control_mismatch_bound_is_monotone_in_the_state_box() {
         tally.finish(60 * 10 * 7);
     }
 }
+
+/// The interval Cholesky lemma of `proofs/eigen_bound.md` on its own: on
+/// random symmetric interval matrices (sizes 1–8, centres `B Bᵀ + δ I` of
+/// any conditioning, radii from tiny to wide), whenever
+/// `interval_cholesky_succeeds` says yes, sampled symmetric members (a third
+/// of their entries at an end) are positive definite; and no matrix with a
+/// sampled member that is clearly indefinite is accepted. The cases must
+/// include both answers and members that are indefinite.
+#[test]
+fn eigen_bound_interval_cholesky_success_implies_every_member_is_positive_definite() {
+    use waitr::dynamics::interval_cholesky_succeeds;
+    let tally = Tally::new("interval_cholesky");
+    let mut r = rng(75);
+    let (mut accepted, mut rejected, mut indefinite_members) = (0, 0, 0);
+    for _ in 0..3000 {
+        let n = r.gen_range(1..=8);
+        let b: Vec<Vec<f64>> = (0..n).map(|_| (0..n).map(|_| r.gen_range(-1.0..1.0)).collect()).collect();
+        let delta = 10f64.powf(r.gen_range(-6.0..0.0));
+        let centre: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| (0..n).map(|k| b[i][k] * b[j][k]).sum::<f64>() + if i == j { delta } else { 0.0 }).collect()).collect();
+        // Radii from far below the smallest eigenvalue of the centre (at
+        // least `δ`) to far above it.
+        let scale = delta * 10f64.powf(r.gen_range(-3.0..1.5));
+        let mut rad = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in i..n {
+                rad[i][j] = scale * r.gen_range(0.0..1.0);
+                rad[j][i] = rad[i][j];
+            }
+        }
+        let a: Vec<Vec<Interval>> = (0..n).map(|i| (0..n).map(|j| Interval::new(centre[i][j] - rad[i][j], centre[i][j] + rad[i][j]).unwrap()).collect()).collect();
+        let ok = interval_cholesky_succeeds(&a);
+        if ok { accepted += 1 } else { rejected += 1 }
+        for _ in 0..10 {
+            let mut m = vec![vec![0.0; n]; n];
+            for i in 0..n {
+                for j in i..n {
+                    let (lo, hi) = (a[i][j].lo(), a[i][j].hi());
+                    let t: f64 = if r.gen_bool(0.33) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
+                    m[i][j] = (lo + t * (hi - lo)).clamp(lo, hi);
+                    m[j][i] = m[i][j];
+                }
+            }
+            let (lmin, lmax) = eig_range(&m);
+            // Float eigenvalues carry an error of a few ulps of the largest.
+            let clearly_indefinite = lmin < -1e-12 * lmax.abs().max(1.0);
+            indefinite_members += clearly_indefinite as usize;
+            tally.check(!(ok && clearly_indefinite));
+        }
+    }
+    tally.finish(30_000);
+    eprintln!("interval Cholesky: {accepted} accepted, {rejected} rejected, {indefinite_members} indefinite members");
+    assert!(accepted > 300 && rejected > 300 && indefinite_members > 100, "accepted {accepted}, rejected {rejected}, indefinite members {indefinite_members}");
+}
