@@ -232,6 +232,71 @@ fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
     assert!(steps >= rollouts * 900, "checked only {steps} steps");
 }
 
+/// Plan switches, as the receding-horizon loop makes them: rollouts of four
+/// plans, each starting from the previous plan's desired state at `t_p`
+/// with its own random `k`, tracked as one chain on the true system, so the
+/// tracking error is carried across every switch. At every step the
+/// executed wrench lies in the sets of the plan being tracked, sliced at
+/// that plan's `k`, and below its constraint bounds, and the state stays in
+/// the interval's bound box for `‖C‖` and `ρ`.
+#[test]
+fn reach_closed_loop_wrench_stays_in_enclosure_across_plan_switches() {
+    use rayon::prelude::*;
+    let model = builtin();
+    let tb = bounds(&model);
+    let ctrl = RobustController::new(&model, tb);
+    let (mu, radius) = (model.contact.mu_s.lo(), model.contact.patch_radius.lo());
+    let s = settings(&model, 32);
+    let (t_p, t_f, n_t) = (s.plan.t_p, s.plan.t_f, s.plan.n_t);
+    let (rollouts, plans_per_rollout) = (8usize, 4usize);
+    let results: Vec<(usize, usize)> = (0..rollouts)
+        .into_par_iter()
+        .map(|ro| {
+            let mut r = rng(700 + ro as u64);
+            // A level tray, already moving: later plans start from moving states.
+            let mut start = level_start(&model, &mut r);
+            start.qd = (0..7).map(|_| r.gen_range(-0.3..0.3)).collect();
+            start.qdd = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+            let mut plans = Vec::new();
+            let mut sets = Vec::new();
+            for _ in 0..plans_per_rollout {
+                let k: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
+                let reach = reach_iteration(&model, &start, &s, &tb).unwrap();
+                let cons = contact_constraints(&model, &reach);
+                let plan = Plan::new(start.clone(), k, &s.plan);
+                let (q, qd, qdd) = plan.eval(t_p);
+                start = DesiredState { q, qd, qdd };
+                plans.push(plan);
+                sets.push((reach, cons));
+            }
+            let tp = Model::params_from(&Float, &sample_true(&model, &mut r, ro % 2 == 0));
+            let (mut steps, mut after_switch) = (0usize, 0usize);
+            waitr::sim::simulate_chain(&ctrl, &tp, &plans, t_p, 2e-3, |st| {
+                // The plan the chain tracks at this time (as `chain_desired`).
+                let p = ((st.t / t_p).floor() as usize).min(plans.len() - 1);
+                let local = st.t - p as f64 * t_p;
+                if local >= t_f {
+                    return;
+                }
+                let i = ((local / t_f * n_t as f64) as usize).min(n_t - 1);
+                let (reach, cons) = &sets[p];
+                let (f, n) = object_wrench(&Float, &model, &tp, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &st.qdd, gravity: true });
+                let cn = c_norm(&model, &tp, &st.q, &st.qd);
+                assert!(cn <= reach.intervals[i].c_norm && st.rho_norm <= reach.intervals[i].rho_norm, "rollout {ro}, plan {p}: the state left interval {i}'s bound box");
+                check_wrench(reach, cons, i, &plans[p].k, &f, &n, mu, radius).unwrap_or_else(|e| panic!("rollout {ro}, plan {p}: {e}"));
+                steps += 1;
+                after_switch += (p > 0) as usize;
+            })
+            .unwrap();
+            (steps, after_switch)
+        })
+        .collect();
+    let (steps, after_switch): (usize, usize) = results.iter().fold((0, 0), |a, r| (a.0 + r.0, a.1 + r.1));
+    eprintln!("reach closed loop across plan switches: {rollouts} rollouts of {plans_per_rollout} plans, {steps} steps checked, {after_switch} after a switch");
+    // 3 t_p + t_f = 5 s per rollout at 2 ms steps.
+    assert!(steps >= rollouts * 2400 && after_switch >= rollouts * 1900, "checked only {steps} steps, {after_switch} after a switch");
+}
+
 #[test]
 fn reach_contact_gradients_match_finite_differences() {
     let model = builtin();
