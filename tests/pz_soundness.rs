@@ -990,3 +990,41 @@ fn pz_product_mat_t_vec_contains_exact_product() {
         exact_matvec(&t, v)
     });
 }
+
+/// A remainder indeterminate that is not fresh (it occurs in the argument,
+/// or `sin_cos` is asked for the same one twice) gets the independent
+/// remainder instead, bit for bit, so the enclosure stays sound; a fresh one
+/// is still used. Also through `rotation`; and an argument with an unbounded
+/// hull gets `[−1, 1]`.
+#[test]
+fn pz_taylor_remainder_indeterminate_that_is_not_fresh_falls_back_to_independent() {
+    let (id, other) = (IndetId::new(IndetKind::Taylor, 300), IndetId::new(IndetKind::Taylor, 301));
+    let p = Pz::scalar_linear(0.4, 0.3, IndetId::k(0)).add(&Pz::scalar_linear(0.0, 0.1, id));
+    let mut cases = 0;
+    for degree in 0..4 {
+        let with = |r: RemainderAs| TaylorOptions { degree, remainder: r };
+        let independent = with(RemainderAs::Independent);
+        // `id` occurs in p.
+        assert_eq!(p.sin(&with(RemainderAs::Indeterminate(id))), p.sin(&independent), "degree {degree}: sin with a used id");
+        assert_eq!(p.cos(&with(RemainderAs::Indeterminate(id))), p.cos(&independent), "degree {degree}: cos with a used id");
+        // The same fresh id asked for twice in one call.
+        let (s, c) = p.sin_cos(&with(RemainderAs::Indeterminate(other)), &with(RemainderAs::Indeterminate(other)));
+        assert_eq!((s, c), (p.sin(&independent), p.cos(&independent)), "degree {degree}: sin_cos sharing an id");
+        let shared = p.rotation([0.0, 0.0, 1.0], &with(RemainderAs::Indeterminate(other)), &with(RemainderAs::Indeterminate(other)));
+        assert_eq!(shared, p.rotation([0.0, 0.0, 1.0], &independent, &independent), "degree {degree}: rotation sharing an id");
+        // A fresh id alone is kept as an indeterminate.
+        let fresh = p.sin(&with(RemainderAs::Indeterminate(other)));
+        assert!(fresh.vars().contains(&other) && !p.sin(&independent).vars().contains(&other), "degree {degree}: the fresh id must be used");
+        cases += 1;
+    }
+    assert_eq!(cases, 4);
+    // An argument whose own hull is unbounded (an earlier product overflowed
+    // into its remainder) takes the fallback `[−1, 1]`.
+    let big = Pz::scalar_linear(0.0, 1e300, IndetId::k(1));
+    let unbounded = big.mul(&big);
+    assert!(!unbounded.to_interval().is_bounded(), "the test needs an unbounded hull: {:?}", unbounded.to_interval());
+    for remainder in [RemainderAs::Independent, RemainderAs::Indeterminate(other)] {
+        let iv = unbounded.sin(&TaylorOptions { degree: 2, remainder }).to_interval();
+        assert!(iv.lo() <= -1.0 && iv.hi() >= 1.0 && iv.is_bounded(), "{remainder:?}: {iv}");
+    }
+}

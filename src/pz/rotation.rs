@@ -4,7 +4,7 @@
 //! interval arithmetic, so an axis that is not a coordinate axis adds only its
 //! rounding to the remainder. Proof: `proofs/pz_rotation.md`.
 
-use super::taylor::{RemainderAs, TaylorOptions};
+use super::taylor::TaylorOptions;
 use super::Pz;
 use crate::interval::{IMat3, IVec3};
 
@@ -16,15 +16,13 @@ impl Pz<1> {
     /// Enclosure of `{R(a, q) : q ∈ self}` (row-major 3×3) for the rotation
     /// about the axis `a` (which the caller has normalised; the formula is the
     /// one the numeric code evaluates for the same `a`). The sine and cosine use
-    /// `sin_opts` and `cos_opts` (give each its own remainder indeterminate).
+    /// `sin_opts` and `cos_opts` (one remainder indeterminate for both falls
+    /// back to independent remainders: [`super::RemainderAs`]).
     ///
     /// # Panics
     /// If `axis` is not finite.
     #[track_caller]
     pub fn rotation(&self, axis: [f64; 3], sin_opts: &TaylorOptions, cos_opts: &TaylorOptions) -> Pz<9> {
-        if let (RemainderAs::Indeterminate(a), RemainderAs::Indeterminate(b)) = (sin_opts.remainder, cos_opts.remainder) {
-            debug_assert_ne!(a, b, "sin and cos remainders need distinct indeterminates");
-        }
         let k = IMat3::skew(IVec3::from_f64(axis));
         let k2 = k.mul_mat(k);
         let base = IMat3::IDENTITY + k2;

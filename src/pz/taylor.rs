@@ -15,8 +15,11 @@ use crate::interval::{sin_cos_point, Interval};
 pub enum RemainderAs {
     /// Into the independent remainder.
     Independent,
-    /// As the coefficient of this (fresh) indeterminate, so that later uses of
-    /// the same enclosure stay correlated.
+    /// As the coefficient of this indeterminate, so that later uses of the
+    /// same enclosure stay correlated. It must be fresh: an indeterminate that
+    /// already occurs in the argument, or that another function of the same
+    /// call ([`Pz::sin_cos`]) also asks for, would tie the remainder to values
+    /// it does not depend on; such a request gets the independent remainder.
     Indeterminate(IndetId),
 }
 
@@ -99,6 +102,8 @@ fn taylor<const F: usize>(p: &Pz<1>, funs: [(Fun, &TaylorOptions); F]) -> [Pz<1>
         powers.push(next);
         inv_facts.push(inv_facts[m as usize - 1] / Interval::point(m as f64));
     }
+    // A remainder indeterminate must occur nowhere else (`RemainderAs`).
+    let fresh = |id: IndetId| !p.vars.contains(&id) && funs.iter().filter(|(_, o)| o.remainder == RemainderAs::Indeterminate(id)).count() == 1;
     funs.map(|(f, opts)| {
         let mut out = Pz::scalar(0.0);
         for m in 0..=opts.degree as usize {
@@ -112,8 +117,8 @@ fn taylor<const F: usize>(p: &Pz<1>, funs: [(Fun, &TaylorOptions); F]) -> [Pz<1>
             return trivial();
         }
         let tail = match opts.remainder {
-            RemainderAs::Independent => Pz::from_interval(r, super::IntervalAs::Remainder).expect("bounded remainder"),
-            RemainderAs::Indeterminate(id) => Pz::scalar(r.mid()).add(&Pz::scalar_linear(0.0, r.rad(), id)),
+            RemainderAs::Indeterminate(id) if fresh(id) => Pz::scalar(r.mid()).add(&Pz::scalar_linear(0.0, r.rad(), id)),
+            _ => Pz::from_interval(r, super::IntervalAs::Remainder).expect("bounded remainder"),
         };
         let out = out.add(&tail);
         // sin and cos never leave [-1, 1]: an enclosure that covers all of it is
