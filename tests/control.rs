@@ -415,3 +415,87 @@ fn eigen_bound_interval_cholesky_success_implies_every_member_is_positive_defini
     eprintln!("interval Cholesky: {accepted} accepted, {rejected} rejected, {indefinite_members} indefinite members");
     assert!(accepted > 300 && rejected > 300 && indefinite_members > 100, "accepted {accepted}, rejected {rejected}, indefinite members {indefinite_members}");
 }
+
+/// Rollouts that start on the boundary of the invariant set: the true state
+/// on the plan in position but off it in velocity, with `V(r) = ½ rᵀ M r`
+/// just below `V_M` along the weakest eigenvector of the true `M` (the
+/// largest `‖r‖` the set allows), where `h < 0` and the robust term works
+/// hardest. Along two chained plans, `V` must stay at most `V_M` and the
+/// tracking, robust-input and acceleration bounds must hold at every step.
+#[test]
+fn control_closed_loop_from_the_invariant_set_boundary_stays_within_its_bounds() {
+    use waitr::sim::{chain_desired, integrate_step, Integrator};
+    let model = builtin();
+    let n = model.dof();
+    let tb = TrackingBounds::certified(&model).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let settings = PlanSettings::for_joints(n);
+    let v_of = |tp: &[waitr::model::BodyParams<Float>], q: &[f64], rv: &[f64]| {
+        let m = crba(&Float, &model, tp, q);
+        0.5 * (0..n).map(|i| (0..n).map(|j| rv[i] * m[i][j] * rv[j]).sum::<f64>()).sum::<f64>()
+    };
+    let rollouts = 64u64;
+    let results: Vec<(usize, f64, [f64; 5])> = (0..rollouts)
+        .into_par_iter()
+        .map(|i| {
+            let mut r = rng(1_500 + i);
+            let tp = Model::params_from(&Float, &sample_true(&model, &mut r, i % 2 == 0));
+            let mut start = DesiredState::at_rest(random_q(&model, &mut r).iter().map(|x| x.clamp(-2.0, 2.0)).collect());
+            let mut plans = Vec::new();
+            for _ in 0..2 {
+                let k: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+                let plan = Plan::new(start.clone(), k, &settings);
+                let (q, qd, qdd) = plan.eval(settings.t_p);
+                start = DesiredState { q, qd, qdd };
+                plans.push(plan);
+            }
+            let desired = |t: f64| chain_desired(&plans, settings.t_p, t);
+            let (mut q, qd_des, _) = desired(0.0);
+            // r = ė (e = 0) along the weakest eigenvector, V(r) = (1 − 1e-9) V_M.
+            let m = crba(&Float, &model, &tp, &q);
+            let eig = faer::Mat::<f64>::from_fn(n, n, |a, b| m[a][b]).self_adjoint_eigen(faer::Side::Lower).unwrap();
+            let sign = if r.gen_bool(0.5) { 1.0 } else { -1.0 };
+            let dir: Vec<f64> = (0..n).map(|a| sign * eig.U()[(a, 0)]).collect();
+            let scale = (2.0 * tb.gains.v_m * (1.0 - 1e-9) / (2.0 * v_of(&tp, &q, &dir))).sqrt();
+            let mut qd: Vec<f64> = (0..n).map(|j| qd_des[j] - scale * dir[j]).collect();
+            let t_end = settings.t_p + settings.t_f;
+            let dt = 2e-3;
+            let (mut steps, mut first_level) = (0usize, f64::NAN);
+            let mut worst = [0.0f64; 5];
+            for s in 0..(t_end / dt).round() as usize {
+                let st = integrate_step(Integrator::Rk4, &ctrl, &tp, &desired, s as f64 * dt, dt, &mut q, &mut qd).unwrap();
+                let rv: Vec<f64> = (0..n).map(|j| (st.qd_des[j] - st.qd[j]) + tb.gains.k_r * (st.q_des[j] - st.q[j])).collect();
+                let level = v_of(&tp, &st.q, &rv) / tb.gains.v_m;
+                if s == 0 {
+                    first_level = level;
+                }
+                let cn = c_norm(&model, &tp, &st.q, &st.qd);
+                let ratios = [
+                    level,
+                    (0..n).map(|j| (st.q_des[j] - st.q[j]).abs()).fold(0.0, f64::max) / tb.eps_p,
+                    (0..n).map(|j| (st.qd_des[j] - st.qd[j]).abs()).fold(0.0, f64::max) / tb.eps_v,
+                    st.lambda / tb.robust_input_bound(st.rho_norm),
+                    (0..n).map(|j| (st.qdd[j] - st.qdd_des[j]).abs()).fold(0.0, f64::max) / tb.acceleration_deviation(st.rho_norm, cn),
+                ];
+                for (w, x) in worst.iter_mut().zip(ratios) {
+                    *w = w.max(x);
+                }
+                steps += 1;
+            }
+            (steps, first_level, worst)
+        })
+        .collect();
+    let steps: usize = results.iter().map(|r| r.0).sum();
+    let worst = |k: usize| results.iter().map(|r| r.2[k]).fold(0.0, f64::max);
+    eprintln!(
+        "closed loop from the boundary: {rollouts} rollouts, {steps} steps; worst V/V_M = {:.9}, |e|/ε_p = {:.4}, |ė|/ε_v = {:.4}, λ/bound = {:.4}, |q̈ − q̈_d|/bound = {:.4}",
+        worst(0), worst(1), worst(2), worst(3), worst(4)
+    );
+    assert!(steps >= rollouts as usize * 1400, "too few steps checked: {steps}");
+    // Every rollout starts on the boundary (the level is the exact float V
+    // at the start, within rounding of 1 − 1e-9).
+    assert!(results.iter().all(|r| (r.1 - 1.0).abs() < 1e-6), "a rollout did not start on the boundary");
+    for (k, what) in ["V above V_M", "position error above ε_p", "velocity error above ε_v", "robust input above its bound", "acceleration deviation above its bound"].iter().enumerate() {
+        assert!(worst(k) <= 1.0, "{what}: {}", worst(k));
+    }
+}
