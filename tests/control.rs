@@ -291,12 +291,13 @@ fn model_with_uncertain_com() -> Model {
     m
 }
 
-/// (M1)–(M3) of `proofs/control_mismatch.md` directly: at sampled point
-/// states, the exact torque of sampled true parameters (enclosed by the
-/// interval RNEA at those point parameters) differs from the float nominal
-/// torque the controller applies by at most `ρ_j`, for the linear route
-/// (the builtin model) and the fallback (uncertain centres of mass). The
-/// largest ratio must come near 1, so a bound that lost a term would fail.
+/// (M2)–(M3) of `proofs/control_mismatch.md` directly, and with them (M1)
+/// for the linear route: at sampled point states, the exact torque of
+/// sampled true parameters (enclosed by the interval RNEA at those point
+/// parameters) differs from the float nominal torque the controller applies
+/// by at most `ρ_j`, for the linear route (the builtin model) and the
+/// fallback (uncertain centres of mass). The largest ratio must exceed 0.5
+/// (it is about 0.999), so a bound that lost a term would fail.
 #[test]
 fn control_mismatch_bound_contains_the_true_mismatch_of_sampled_parameters() {
     for (name, model) in [("linear", builtin()), ("fallback", model_with_uncertain_com())] {
