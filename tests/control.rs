@@ -255,14 +255,18 @@ fn random_state(model: &Model, r: &mut impl Rng) -> [Vec<f64>; 4] {
     [random_q(model, r), qd, qd_a, qdd_a]
 }
 
+/// A float of `iv`: one of its ends with probability `p_end` (each end
+/// alike), else uniformly inside.
+fn member_of(r: &mut impl Rng, iv: Interval, p_end: f64) -> f64 {
+    let t: f64 = if r.gen_bool(p_end) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
+    (iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi())
+}
+
 /// True parameters anywhere in the box, entry by entry (each at an end with
 /// probability 0.3, else inside; inertia kept symmetric): the deviation route
 /// holds for every member of the box, physical or not.
 fn sample_box_member(model: &Model, r: &mut impl Rng) -> Vec<waitr::model::BodyParams<waitr::spatial::Intervals>> {
-    let mut pick = |iv: Interval| {
-        let t: f64 = if r.gen_bool(0.3) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
-        Interval::point((iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi()))
-    };
+    let mut pick = |iv: Interval| Interval::point(member_of(r, iv, 0.3));
     model
         .bodies_box()
         .map(|b| {
@@ -346,12 +350,7 @@ fn control_mismatch_bound_is_monotone_in_the_state_box() {
                 let point: Vec<Vec<Interval>> = boxes
                     .iter()
                     .map(|b| {
-                        b.iter()
-                            .map(|iv| {
-                                let t: f64 = if r.gen_bool(0.4) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
-                                Interval::point((iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi()))
-                            })
-                            .collect()
+                        b.iter().map(|&iv| Interval::point(member_of(&mut r, iv, 0.4))).collect()
                     })
                     .collect();
                 let at_point = mismatch.rho(&point[0], &point[1], &point[2], &point[3]);
@@ -399,9 +398,7 @@ fn eigen_bound_interval_cholesky_success_implies_every_member_is_positive_defini
             let mut m = vec![vec![0.0; n]; n];
             for i in 0..n {
                 for j in i..n {
-                    let (lo, hi) = (a[i][j].lo(), a[i][j].hi());
-                    let t: f64 = if r.gen_bool(0.33) { if r.gen_bool(0.5) { 0.0 } else { 1.0 } } else { r.gen_range(0.0..1.0) };
-                    m[i][j] = (lo + t * (hi - lo)).clamp(lo, hi);
+                    m[i][j] = member_of(&mut r, a[i][j], 0.33);
                     m[j][i] = m[i][j];
                 }
             }
