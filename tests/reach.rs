@@ -12,7 +12,8 @@ use waitr::constraints::ContactConstraint;
 use waitr::control::{Gains, RobustController, TrackingBounds};
 use waitr::dynamics::{eigen_bounds_cached, forward_dynamics, object_wrench, EigenBoundOptions, RneaInput};
 use waitr::interval::Interval;
-use waitr::model::{builtin, Model};
+use waitr::model::{builtin, BodyParams, Model};
+use waitr::sim::StepRecord;
 use waitr::reach::{reach_iteration, ReachSet, ReachSettings};
 use waitr::spatial::Float;
 use waitr::trajectory::{DesiredState, Plan};
@@ -93,6 +94,20 @@ fn check_wrench(reach: &ReachSet, cons: &[ContactConstraint], i: usize, k: &[f64
         return Err(format!("interval {i}: h = {hv:?} above the sound bounds {sound:?}"));
     }
     Ok(())
+}
+
+/// One closed-loop step against the sets of the plan it tracks: the state
+/// stays in interval `i`'s bound box for `‖C‖` (at the true parameters) and
+/// `ρ`, the premises of the acceleration bound, and the executed wrench
+/// passes [`check_wrench`] at the plan's `k`.
+#[allow(clippy::too_many_arguments)]
+fn check_step(model: &Model, tp: &[BodyParams<Float>], reach: &ReachSet, cons: &[ContactConstraint], i: usize, k: &[f64], st: &StepRecord, mu: f64, radius: f64) -> Result<(), String> {
+    let cn = c_norm(model, tp, &st.q, &st.qd);
+    if !(cn <= reach.intervals[i].c_norm && st.rho_norm <= reach.intervals[i].rho_norm) {
+        return Err(format!("t = {}: the state left interval {i}'s bound box", st.t));
+    }
+    let (f, n) = object_wrench(&Float, model, tp, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &st.qdd, gravity: true });
+    check_wrench(reach, cons, i, k, &f, &n, mu, radius)
 }
 
 /// Sampled executed wrenches against the sliced enclosures, for `starts`
@@ -209,15 +224,10 @@ fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
                     return;
                 }
                 let i = ((st.t / s.plan.t_f * s.plan.n_t as f64) as usize).min(s.plan.n_t - 1);
-                // The executed acceleration from the true dynamics at this state.
-                let (f, n) = object_wrench(&Float, &model, &tp, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &st.qdd, gravity: true });
-                // The premise of the acceleration bound, checked on the run.
-                let cn = c_norm(&model, &tp, &st.q, &st.qd);
-                assert!(cn <= reach.intervals[i].c_norm && st.rho_norm <= reach.intervals[i].rho_norm, "state left the interval's bound box");
                 for j in 0..7 {
                     worst_ratio = worst_ratio.max((st.qdd[j] - st.qdd_des[j]).abs() / reach.intervals[i].accel_dev);
                 }
-                check_wrench(&reach, &cons, i, &best_k, &f, &n, mu, radius).unwrap();
+                check_step(&model, &tp, &reach, &cons, i, &best_k, st, mu, radius).unwrap();
                 steps += 1;
             })
             .unwrap();
@@ -280,10 +290,7 @@ fn reach_closed_loop_wrench_stays_in_enclosure_across_plan_switches() {
                 }
                 let i = ((local / t_f * n_t as f64) as usize).min(n_t - 1);
                 let (reach, cons) = &sets[p];
-                let (f, n) = object_wrench(&Float, &model, &tp, &RneaInput { q: &st.q, qd: &st.qd, qd_aux: None, qdd: &st.qdd, gravity: true });
-                let cn = c_norm(&model, &tp, &st.q, &st.qd);
-                assert!(cn <= reach.intervals[i].c_norm && st.rho_norm <= reach.intervals[i].rho_norm, "rollout {ro}, plan {p}: the state left interval {i}'s bound box");
-                check_wrench(reach, cons, i, &plans[p].k, &f, &n, mu, radius).unwrap_or_else(|e| panic!("rollout {ro}, plan {p}: {e}"));
+                check_step(&model, &tp, reach, cons, i, &plans[p].k, st, mu, radius).unwrap_or_else(|e| panic!("rollout {ro}, plan {p}: {e}"));
                 steps += 1;
                 after_switch += (p > 0) as usize;
             })
