@@ -295,20 +295,34 @@ fn model_with_uncertain_com() -> Model {
     m
 }
 
+/// Premise (P) of `proofs/control_mismatch.md` broken: three links' centre
+/// of mass boxes are points 3 cm off the nominal centres, so the deviation
+/// route would miss the moment of the shift and the fallback must be taken.
+fn model_with_com_box_off_nominal() -> Model {
+    let mut m = builtin();
+    for j in [1, 3, 5] {
+        let c = &mut m.joints[j].uncertainty.com;
+        c.0 = c.0.map(|x| Interval::point(x.mid() + 0.03));
+    }
+    m
+}
+
 /// (M2)–(M3) of `proofs/control_mismatch.md` directly, and with them (M1)
 /// for the linear route: at sampled point states, the exact torque of
 /// sampled true parameters (enclosed by the interval RNEA at those point
 /// parameters) differs from the float nominal torque the controller applies
 /// by at most `ρ_j`, for the linear route (the builtin model) and the
-/// fallback (uncertain centres of mass). The largest ratio must exceed 0.5
-/// (it is about 0.999), so a bound that lost a term would fail.
+/// fallback (uncertain centres of mass, and point centre-of-mass boxes off
+/// the nominal ones, which premise (P) sends to the fallback). The largest
+/// ratio must exceed 0.5 (it is about 0.999), so a bound that lost a term
+/// would fail.
 #[test]
 fn control_mismatch_bound_contains_the_true_mismatch_of_sampled_parameters() {
-    for (name, model) in [("linear", builtin()), ("fallback", model_with_uncertain_com())] {
+    for (name, seed, model) in [("linear", 71, builtin()), ("fallback", 72, model_with_uncertain_com()), ("point boxes off the nominal", 76, model_with_com_box_off_nominal())] {
         let mismatch = MismatchBound::new(&model);
         let nominal = model.nominal_params(&Float);
         let tally = Tally::new("control_mismatch");
-        let mut r = rng(if name == "linear" { 71 } else { 72 });
+        let mut r = rng(seed);
         let mut worst: f64 = 0.0;
         for _ in 0..150 {
             let [q, qd, qa, qdd] = random_state(&model, &mut r);
