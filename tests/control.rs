@@ -428,6 +428,77 @@ fn eigen_bound_interval_cholesky_success_implies_every_member_is_positive_defini
     assert!(accepted > 300 && rejected > 300 && indefinite_members > 100, "accepted {accepted}, rejected {rejected}, indefinite members {indefinite_members}");
 }
 
+/// Premise (H6) of `proofs/control_tracking.md`, the controller's run-time
+/// check that its float evaluation still gives `V̇ ≤ α (level − V)`: at
+/// sampled states with moving desired signals and `V(r)` from 0 to just
+/// above `V_M` (a third along the weakest eigenvector of the true `M`,
+/// where `h < 0`), the applied input passes it at `checked_level`. The check
+/// has little room: at `V_M (1 − 10⁻⁹)` it must fail wherever the robust
+/// term acts, and at the checked level it must fail for the nominal input
+/// alone wherever `V̂` is near `V_M`. Every `decrease_ok` also covers (H7) of
+/// `proofs/control_input_bound.md`, the robust input within its bound.
+#[test]
+fn control_decrease_condition_holds_at_the_checked_level_and_not_below_v_m() {
+    let model = builtin();
+    let n = model.dof();
+    let tb = TrackingBounds::certified(&model).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let tally = Tally::new("control_decrease_condition");
+    let counts: Vec<(usize, usize, usize, usize, f64)> = (0..100u64)
+        .into_par_iter()
+        .map(|seed| {
+            let mut r = rng(8_000 + seed);
+            let (mut acting, mut failed_below, mut near, mut failed_nominal, mut input_ratio) = (0, 0, 0, 0, 0.0f64);
+            for s in 0..40 {
+                let q_d = random_q(&model, &mut r);
+                let qd_d: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+                let qdd_d: Vec<f64> = (0..n).map(|_| r.gen_range(-2.0..2.0)).collect();
+                let e: Vec<f64> = (0..n).map(|_| r.gen_range(-tb.eps_p..tb.eps_p)).collect();
+                let q: Vec<f64> = (0..n).map(|j| q_d[j] - e[j]).collect();
+                let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
+                let m = crba(&Float, &model, &truth, &q);
+                let dir: Vec<f64> = if s % 3 == 0 {
+                    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i][j]);
+                    let eig = a.self_adjoint_eigen(faer::Side::Lower).unwrap();
+                    (0..n).map(|i| eig.U()[(i, 0)]).collect()
+                } else {
+                    (0..n).map(|_| r.gen_range(-1.0..1.0)).collect()
+                };
+                let quad: f64 = (0..n).map(|i| (0..n).map(|j| dir[i] * m[i][j] * dir[j]).sum::<f64>()).sum();
+                let level = if s % 3 == 0 { 1.0 + 1e-10 } else { r.gen_range(0.0..1.0) };
+                let scale = (2.0 * tb.gains.v_m * level / quad).sqrt();
+                // r = ė + K_r e, so q̇ = q̇_d − (r − K_r e).
+                let qd: Vec<f64> = (0..n).map(|j| qd_d[j] - (dir[j] * scale - tb.gains.k_r * e[j])).collect();
+                let out = ctrl.control(&q, &qd, &q_d, &qd_d, &qdd_d);
+                assert!(out.rounding_ok);
+                assert!(tally.check(out.decrease_ok), "seed {seed}, sample {s}: the applied input misses the decrease condition");
+                let v_norm = out.u.iter().zip(&out.tau_nom).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+                input_ratio = input_ratio.max(v_norm / tb.robust_input_bound(out.rho_norm));
+                if out.lambda > 0.0 {
+                    acting += 1;
+                    let below = tb.gains.v_m * (1.0 - 1e-9);
+                    failed_below += !ctrl.decrease_condition_holds(&q, &qd, &q_d, &qd_d, out.rho_norm, &out.u, &out.tau_nom, below) as usize;
+                }
+                let r_norm2: f64 = out.r.iter().map(|x| x * x).sum();
+                if 0.5 * tb.sigma_max * r_norm2 > 0.9 * tb.gains.v_m {
+                    near += 1;
+                    failed_nominal += !ctrl.decrease_condition_holds(&q, &qd, &q_d, &qd_d, out.rho_norm, &out.tau_nom, &out.tau_nom, tb.checked_level()) as usize;
+                }
+            }
+            (acting, failed_below, near, failed_nominal, input_ratio)
+        })
+        .collect();
+    tally.finish(100 * 40);
+    let sum = |f: fn(&(usize, usize, usize, usize, f64)) -> usize| counts.iter().map(f).sum::<usize>();
+    let (acting, failed_below, near, failed_nominal) = (sum(|c| c.0), sum(|c| c.1), sum(|c| c.2), sum(|c| c.3));
+    let input_ratio = counts.iter().map(|c| c.4).fold(0.0, f64::max);
+    eprintln!("decrease condition: robust term acting at {acting} of 4000 states, all failing at V_M (1 − 1e-9): {failed_below}; nominal input alone near V_M: {failed_nominal} of {near} fail; ‖v‖ up to {input_ratio:.3} of its bound (1 − {:.1e})", 1.0 - input_ratio);
+    // (H7), checked in every `decrease_ok` above, is not vacuous either.
+    assert!(input_ratio > 0.5, "the robust input reaches only {input_ratio:.3} of robust_input_bound");
+    assert!(acting > 1000 && failed_below == acting, "the check below V_M failed at {failed_below} of {acting} states where the robust term acts");
+    assert!(near > 500 && failed_nominal == near, "without the robust term the check failed at only {failed_nominal} of {near} states near V_M");
+}
+
 /// Rollouts that start on the boundary of the invariant set: the true state
 /// on the plan in position but off it in velocity, with `V(r) = ½ rᵀ M r`
 /// just below `V_M` along the weakest eigenvector of the true `M` (the

@@ -29,6 +29,12 @@ pub struct ControlOutput {
     /// Whether the float `τ_nom` was within [`ROUNDING_ALLOWANCE`] of its
     /// rigorous enclosure (the premise of `ρ`); `false` voids the guarantee.
     pub rounding_ok: bool,
+    /// Whether the applied input met the Lyapunov decrease condition at
+    /// the exact error signals ([`RobustController::decrease_condition_holds`]
+    /// at [`TrackingBounds::checked_level`]) and the applied robust input
+    /// `u − τ_nom` stayed within `robust_input_bound(rho_norm)` in 2-norm;
+    /// `false` voids the guarantee.
+    pub decrease_ok: bool,
 }
 
 /// The controller for one model: nominal and interval parameters, gains and
@@ -66,7 +72,11 @@ impl<'a> RobustController<'a> {
         let input = RneaInput { q, qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true };
         let tau_nom = rnea(&Float, self.model, &self.nominal, &input).tau;
         let pt = |v: &[f64]| -> Vec<Interval> { v.iter().map(|&x| Interval::point(x)).collect() };
-        let (iq, iqd, iqa, iqdd) = (pt(q), pt(qd), pt(&qd_a), pt(&qdd_a));
+        // ρ is taken at enclosures of the exact q̇_a, q̈_a of these floats, so
+        // it bounds the mismatch the error equation has, not the one at
+        // their rounded values.
+        let exact_aux = |des: &[f64], rate_des: &[f64], rate: &[f64]| -> Vec<Interval> { (0..n).map(|j| Interval::point(rate_des[j]) + Interval::point(kr) * (Interval::point(des[j]) - Interval::point(rate[j]))).collect() };
+        let (iq, iqd, iqa, iqdd) = (pt(q), pt(qd), exact_aux(q_des, qd_des, q), exact_aux(qd_des, qdd_des, qd));
         // ρ and, for the rounding check, the exact nominal torque's interval
         // RNEA: the same state, so one forward kinematics serves both.
         let (rho, exact_nom) = self.mismatch.rho_and_also(&iq, &iqd, &iqa, &iqdd, check_rounding.then_some((self.model, self.nominal_iv.as_slice())));
@@ -84,6 +94,33 @@ impl<'a> RobustController<'a> {
                 u[j] += lambda * r[j] / r_norm;
             }
         }
-        ControlOutput { u, tau_nom, rho, rho_norm, lambda, r, rounding_ok }
+        let decrease_ok = !check_rounding || (self.decrease_condition_holds(q, qd, q_des, qd_des, rho_norm, &u, &tau_nom, self.bounds.checked_level()) && self.robust_input_within(&u, &tau_nom, rho_norm));
+        ControlOutput { u, tau_nom, rho, rho_norm, lambda, r, rounding_ok, decrease_ok }
+    }
+
+    /// The run-time check (H6) of `proofs/control_tracking.md`: for every
+    /// `r` in an interval enclosure of the exact `ė + K_r e` of these floats,
+    /// `‖r‖ ρ̄ − rᵀ v ≤ α (level − ½ σ_M ‖r‖²)`, where `v = u − τ_nom` is the
+    /// applied robust input, exactly. With `ρ̄ ≥ ‖w‖` it gives
+    /// `V̇ ≤ α (level − V)` whatever rounding the law's evaluation made.
+    #[allow(clippy::too_many_arguments)]
+    pub fn decrease_condition_holds(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], rho_norm: f64, u: &[f64], tau_nom: &[f64], level: f64) -> bool {
+        let p = Interval::point;
+        let (g, n) = (self.bounds.gains, self.model.dof());
+        let r: Vec<Interval> = (0..n).map(|j| (p(qd_des[j]) - p(qd[j])) + p(g.k_r) * (p(q_des[j]) - p(q[j]))).collect();
+        let norm2 = r.iter().fold(Interval::ZERO, |acc, x| acc + x.sqr());
+        let Ok(norm) = norm2.sqrt() else { return false };
+        let dot = (0..n).fold(Interval::ZERO, |acc, j| acc + r[j] * (p(u[j]) - p(tau_nom[j])));
+        let slack = p(g.alpha) * (p(level) - p(0.5 * self.bounds.sigma_max) * norm2);
+        (norm * p(rho_norm) - dot - slack).hi() <= 0.0
+    }
+
+    /// The run-time check (H7) of `proofs/control_input_bound.md`: the
+    /// applied robust input `v = u − τ_nom`, exactly, has
+    /// `‖v‖₂ ≤ robust_input_bound(ρ̄)`, the bound the reachable sets' input
+    /// and acceleration enclosures use.
+    pub fn robust_input_within(&self, u: &[f64], tau_nom: &[f64], rho_norm: f64) -> bool {
+        let norm2 = u.iter().zip(tau_nom).fold(Interval::ZERO, |acc, (&a, &b)| acc + (Interval::point(a) - Interval::point(b)).sqr());
+        sqrt_up(norm2.hi()) <= self.bounds.robust_input_bound(rho_norm)
     }
 }

@@ -5,7 +5,7 @@
 //! `proofs/control_acceleration_bound.md`.
 
 use crate::error::{Error, Result};
-use crate::interval::round::{add_up, div_up, mul_up, sqrt_up};
+use crate::interval::round::{add_up, div_up, mul_down, mul_up, sqrt_up};
 
 /// Gains of the robust passivity-based controller.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -23,6 +23,10 @@ impl Default for Gains {
         Gains { k_r: 5.0, v_m: 1e-2, alpha: 1.0 }
     }
 }
+
+/// Relative inflation of `V_M` in `eps`: the margin for the floating-point
+/// evaluation of the control law and of the plan (`proofs/control_tracking.md`).
+pub const LEVEL_INFLATION: f64 = 1e-9;
 
 /// `ε`, `ε_p`, `ε_v` and the constants they rest on.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -54,12 +58,11 @@ impl TrackingBounds {
             return Err(Error::domain(format!("sigma_M = {sigma_max} is below sigma_m = {sigma_m}")));
         }
         // ε = sqrt(2 V_M / σ_m), each step rounded up; dividing by a lower
-        // bound of σ_m only increases it.
-        // V_M is inflated by 1e-9 relative: the control law itself is
-        // evaluated in floating point (λ, r/‖r‖, q̇_a), and the plan the
-        // controller tracks is the float evaluation of the polynomial the
-        // enclosures contain; both are O(u) effects that this margin covers.
-        let eps = sqrt_up(div_up(mul_up(2.0, mul_up(gains.v_m, 1.0 + 1e-9)), sigma_m));
+        // bound of σ_m only increases it. V_M is inflated by
+        // LEVEL_INFLATION: half of it is the level the controller's
+        // run-time check proves (the law evaluated in floating point), the
+        // rest is room for the float evaluation of the plan it tracks.
+        let eps = sqrt_up(div_up(mul_up(2.0, mul_up(gains.v_m, 1.0 + LEVEL_INFLATION)), sigma_m));
         let eps_p = div_up(eps, gains.k_r);
         let eps_v = mul_up(2.0, eps);
         let spread = (sigma_max - sigma_m).next_up();
@@ -77,6 +80,13 @@ impl TrackingBounds {
         let (eig, _) = crate::dynamics::eigen_bounds_cached(model, None, &crate::dynamics::EigenBoundOptions::default())?;
         eig.require_positive(&model.source)?;
         Self::new(Gains::default(), eig.sigma_m, eig.sigma_max)
+    }
+
+    /// The level `V_M (1 + LEVEL_INFLATION/10)`, rounded down, below which
+    /// the controller's run-time check keeps `V` (premise (H6) of
+    /// `proofs/control_tracking.md`); `eps` rests on a level above it.
+    pub fn checked_level(&self) -> f64 {
+        mul_down(self.gains.v_m, 1.0 + 0.1 * LEVEL_INFLATION)
     }
 
     /// Bound on `|v_j|` (and `‖v‖`) of the robust input, given `ρ̄ ≥ ‖ρ‖`.

@@ -101,6 +101,9 @@ pub fn integrate_step(
         if !c.rounding_ok {
             return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
         }
+        if !c.decrease_ok {
+            return Err(crate::Error::domain(format!("t = {t}: the applied input misses the Lyapunov decrease condition")));
+        }
         Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
     };
     let (a1, c1) = deriv(t, q, qd, true)?;
