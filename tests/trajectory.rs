@@ -61,6 +61,20 @@ fn exact_poly(c: &[f64; 6], s: &Dy) -> [Dy; 3] {
     out
 }
 
+/// Exact `q_d`, `q̇_d`, `q̈_d` of joint `j` from the exact basis values and
+/// derivatives `a, b, c` at `s` (the exact product `η_j k_j`, as the
+/// enclosures have it).
+#[allow(clippy::too_many_arguments)]
+fn exact_joint_state(start: &DesiredState, j: usize, (eta, k): (f64, f64), (tf, inv_tf): (&Dy, &Dy), [a, da, dda]: [&Dy; 3], [b, db, ddb]: [&Dy; 3], [c, dc, ddc]: [&Dy; 3]) -> [Dy; 3] {
+    let (q0, v0, a0) = (Dy::from_f64(start.q[j]), Dy::from_f64(start.qd[j]), Dy::from_f64(start.qdd[j]));
+    let ek = Dy::from_f64(eta).mul(&Dy::from_f64(k));
+    [
+        q0.add(&v0.mul(tf).mul(a)).add(&a0.mul(tf).mul(tf).mul(b)).add(&ek.mul(c)),
+        v0.mul(da).add(&a0.mul(tf).mul(db)).add(&ek.mul(dc).mul(inv_tf)),
+        v0.mul(dda).mul(inv_tf).add(&a0.mul(ddb)).add(&ek.mul(ddc).mul(inv_tf).mul(inv_tf)),
+    ]
+}
+
 fn inside(iv: waitr::interval::Interval, v: &Dy) -> bool {
     Dy::from_f64(iv.lo()).le(v) && v.le(&Dy::from_f64(iv.hi()))
 }
@@ -87,11 +101,7 @@ fn trajectory_enclosure_contains_exact_values() {
             let [b, db, ddb] = exact_poly(&B, &sd);
             let [c, dc, ddc] = exact_poly(&C, &sd);
             for j in 0..n {
-                let (q0, v0, a0) = (Dy::from_f64(start.q[j]), Dy::from_f64(start.qd[j]), Dy::from_f64(start.qdd[j]));
-                let ek = Dy::from_f64(settings.eta[j]).mul(&Dy::from_f64(k[j]));
-                let q = q0.add(&v0.mul(&tf).mul(&a)).add(&a0.mul(&tf).mul(&tf).mul(&b)).add(&ek.mul(&c));
-                let qd = v0.mul(&da).add(&a0.mul(&tf).mul(&db)).add(&ek.mul(&dc).mul(&inv_tf));
-                let qdd = v0.mul(&dda).mul(&inv_tf).add(&a0.mul(&ddb)).add(&ek.mul(&ddc).mul(&inv_tf).mul(&inv_tf));
+                let [q, qd, qdd] = exact_joint_state(&start, j, (settings.eta[j], k[j]), (&tf, &inv_tf), [&a, &da, &dda], [&b, &db, &ddb], [&c, &dc, &ddc]);
                 let sq = enc.q[j].slice_k(&k).map_err(|e| e.to_string())?.sliced.to_interval();
                 let sqd = enc.qd[j].slice_k(&k).map_err(|e| e.to_string())?.sliced.to_interval();
                 let sqdd = enc.qdd[j].slice_k(&k).map_err(|e| e.to_string())?.sliced.to_interval();
@@ -172,4 +182,122 @@ fn trajectory_extrema_match_dense_sampling_and_finite_differences() {
         }
     }
     assert_eq!(checked, 300 * 2 * 4);
+}
+
+/// Premise (F) of `proofs/reach_wrench.md`, measured rigorously at sampled
+/// times: the float `Plan::eval` the controller tracks lies within a tiny
+/// distance of the exact plan, bounded by the plain interval enclosure of
+/// the exact plan at that time (`enclose_plan_interval` over the interval
+/// `t / t_f`, which contains the exact value). The bound must stay a tenth
+/// of the room that the controller's checked level leaves in `eps_p`,
+/// `eps_v` and the `q̈_a` box (`4.4·10⁻¹⁰` of them,
+/// `proofs/control_tracking.md`). At `t_p` the next plan starts from the
+/// float value, so the gap there bounds the exact chain's jump at a switch;
+/// the jump it makes in `V`, summed over switches one `t_p` apart with the
+/// decay `(H6)` gives, must stay within half of what `eps` allows above the
+/// checked level. `t_f` of 2 s (the default), 1.5 and 3 s (not powers of
+/// two, so `s` is rounded). Then, for `t_f = 2` where `s` is exact, the true
+/// gaps in exact dyadic arithmetic and what they do to the decrease
+/// condition the controller checks at the float plan's signals: with the
+/// switch jumps, `V` must stay within a tenth of that room.
+#[test]
+fn trajectory_float_plan_stays_within_the_room_eps_leaves_of_the_exact_plan() {
+    use waitr::interval::Interval;
+    let model = waitr::model::builtin();
+    let tb = waitr::control::TrackingBounds::certified(&model).unwrap();
+    let room = |bound: f64| 4.4e-10 * bound / 10.0;
+    let (room_q, room_qd, room_qdd) = (room(tb.eps_p), room(tb.eps_v), room(tb.gains.k_r * tb.eps_v));
+    let tally = Tally::new("float_plan_gap");
+    let mut r = rng(31);
+    let (mut worst, mut worst_jump) = ([0.0f64; 3], 0.0f64);
+    for t_f in [2.0, 1.5, 3.0] {
+        let settings = PlanSettings { t_f, ..PlanSettings::for_joints(7) };
+        for _ in 0..300 {
+            let plan = Plan::new(random_start(&mut r, 7), (0..7).map(|_| r.gen_range(-1.0..1.0)).collect(), &settings);
+            for smp in 0..20 {
+                let t = match smp {
+                    0 => 0.0,
+                    1 => settings.t_p,
+                    2 => t_f,
+                    _ => r.gen_range(0.0..t_f),
+                };
+                let s = (Interval::point(t) / Interval::point(t_f)).intersection(Interval::new(0.0, 1.0).unwrap()).unwrap();
+                let exact = enclose_plan_interval(&plan, s);
+                let (q, qd, qdd) = plan.eval(t);
+                let mut jump2 = 0.0;
+                for j in 0..7 {
+                    let gap = [(exact.q[j] - Interval::point(q[j])).mag(), (exact.qd[j] - Interval::point(qd[j])).mag(), (exact.qdd[j] - Interval::point(qdd[j])).mag()];
+                    for (w, g) in worst.iter_mut().zip(gap) {
+                        *w = w.max(g);
+                    }
+                    tally.check(gap[0] <= room_q && gap[1] <= room_qd && gap[2] <= room_qdd);
+                    jump2 += (tb.gains.k_r * gap[0] + gap[1]).powi(2);
+                }
+                if smp == 1 {
+                    worst_jump = worst_jump.max(jump2.sqrt());
+                }
+            }
+        }
+    }
+    // A jump δ of r moves V = ½ rᵀ M r by at most σ_M (ε δ + δ²/2).
+    let v_jump = tb.sigma_max * (tb.eps * worst_jump + 0.5 * worst_jump * worst_jump);
+    let accumulated = v_jump / (1.0 - (-tb.gains.alpha * PlanSettings::for_joints(7).t_p).exp());
+    let v_room = tb.gains.v_m * (0.99e-9 - 1.001e-10);
+    eprintln!(
+        "float plan against the exact plan: at most {:.1e} rad, {:.1e} rad/s, {:.1e} rad/s² (a tenth of the room: {room_q:.1e}, {room_qd:.1e}, {room_qdd:.1e}); V moved by at most {v_jump:.1e} per switch, {accumulated:.1e} over a chain, of {v_room:.1e} allowed",
+        worst[0], worst[1], worst[2]
+    );
+    // The true gaps, in exact dyadic arithmetic, where `s = t/t_f` is exact
+    // (`t_f = 2`, the default).
+    let settings = PlanSettings::for_joints(7);
+    let (tf, inv_tf) = (Dy::from_f64(settings.t_f), Dy::from_f64(1.0 / settings.t_f));
+    let mut true_worst = [0.0f64; 3];
+    let mismatch = waitr::control::MismatchBound::new(&model);
+    let nominal = model.nominal_params(&waitr::spatial::Float);
+    let (mut drift, mut true_jump) = (0.0f64, 0.0f64);
+    for _ in 0..300 {
+        let plan = Plan::new(random_start(&mut r, 7), (0..7).map(|_| r.gen_range(-1.0..1.0)).collect(), &settings);
+        for smp in 0..20 {
+            let t = if smp == 0 { settings.t_p } else { r.gen_range(0.0..settings.t_f) };
+            let sd = Dy::from_f64(t / settings.t_f);
+            let [a, da, dda] = exact_poly(&A, &sd);
+            let [b, db, ddb] = exact_poly(&B, &sd);
+            let [c, dc, ddc] = exact_poly(&C, &sd);
+            let (q, qd, qdd) = plan.eval(t);
+            let mut gaps = [[0.0f64; 3]; 7];
+            for j in 0..7 {
+                let [eq, eqd, eqdd] = exact_joint_state(&plan.start, j, (plan.eta[j], plan.k[j]), (&tf, &inv_tf), [&a, &da, &dda], [&b, &db, &ddb], [&c, &dc, &ddc]);
+                for (m, (fl, ex)) in [(q[j], eq), (qd[j], eqd), (qdd[j], eqdd)].into_iter().enumerate() {
+                    gaps[j][m] = Dy::from_f64(fl).sub(&ex).abs().approx();
+                    true_worst[m] = true_worst[m].max(gaps[j][m]);
+                }
+            }
+            // What the gap does to (D), which the controller checks at the
+            // float plan's signals (proofs/control_tracking.md, "The float
+            // plan"): r moves by δ_r, q̇_a and q̈_a by δ_1, δ_2, and with
+            // ‖r‖ ≤ ε the decrease condition of the exact chain loses at
+            // most ‖δ_r‖ (ρ̄ + ‖v‖ + α σ_M ε) + ε (σ_M ‖δ_2‖ + ‖C‖ ‖δ_1‖).
+            let norm = |f: &dyn Fn(&[f64; 3]) -> f64| gaps.iter().map(|g| f(g).powi(2)).sum::<f64>().sqrt();
+            let k_r = tb.gains.k_r;
+            let (d_r, d_1, d_2) = (norm(&|g| k_r * g[0] + g[1]), norm(&|g| g[1] + k_r * g[0]), norm(&|g| g[2] + k_r * g[1]));
+            let pt = |v: &[f64]| v.iter().map(|&x| Interval::point(x)).collect::<Vec<_>>();
+            let rho = mismatch.rho(&pt(&q), &pt(&qd), &pt(&qd), &pt(&qdd));
+            let rho_norm = rho.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let c = common::c_norm(&model, &nominal, &q, &qd);
+            let loss = d_r * (rho_norm + tb.robust_input_bound(rho_norm) + tb.gains.alpha * tb.sigma_max * tb.eps) + tb.eps * (tb.sigma_max * d_2 + c * d_1);
+            drift = drift.max(loss);
+            if smp == 0 {
+                true_jump = true_jump.max(tb.sigma_max * (tb.eps * d_r + 0.5 * d_r * d_r));
+            }
+        }
+    }
+    // V ≤ V_L + drift/α between switches, plus the decaying jumps.
+    let true_total = drift / tb.gains.alpha + true_jump / (1.0 - (-tb.gains.alpha * settings.t_p).exp());
+    eprintln!(
+        "true gaps (t_f = 2, exact arithmetic): {:.1e} rad, {:.1e} rad/s, {:.1e} rad/s²; (D) loses at most {drift:.1e}, a switch moves V by {true_jump:.1e}: V stays within {true_total:.1e} of the checked level, of {v_room:.1e} allowed",
+        true_worst[0], true_worst[1], true_worst[2]
+    );
+    assert!(true_total <= 0.1 * v_room, "the float plan could take V {true_total:.1e} above the checked level, more than a tenth of {v_room:.1e}");
+    tally.finish(3 * 300 * 20 * 7);
+    assert!(accumulated <= 0.5 * v_room, "the switch jumps could take V {accumulated:.1e} above the checked level, more than half of {v_room:.1e}");
 }

@@ -4,6 +4,12 @@
 //! `τ_nom = RNEA(q, q̇, q̇_a, q̈_a; Δ₀)`, `ρ_j ≥ max_Δ |τ_j(…; Δ) − τ_nom,j|`
 //! ([`MismatchBound`]), `V̂ = ½ σ_M ‖r‖² ≥ V(r)`,
 //! `h = V_M − V̂`, `λ = max(0, −α h/‖r‖ + ‖ρ‖)`, `u = τ_nom + λ r/‖r‖`.
+//!
+//! The law runs in floats. A checked call also proves, in interval
+//! arithmetic at the exact error signals of its float arguments, what the
+//! tracking guarantee needs of that float evaluation: `τ_nom` within its
+//! rounding allowance, the Lyapunov decrease condition, and the robust
+//! input within its bound (premises (H5)–(H7), `proofs/control_tracking.md`).
 
 use super::mismatch::{MismatchBound, ROUNDING_ALLOWANCE};
 use super::tracking::TrackingBounds;
@@ -59,8 +65,8 @@ impl<'a> RobustController<'a> {
     }
 
     /// As [`RobustController::control`]; `check_rounding = false` skips the
-    /// rounding check (`rounding_ok` is then `true`), e.g. at the inner
-    /// stages of an integrator whose steps are checked.
+    /// checks (`rounding_ok` and `decrease_ok` are then `true`), e.g. at the
+    /// inner stages of an integrator whose steps are checked.
     pub fn control_with(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], check_rounding: bool) -> ControlOutput {
         let n = self.model.dof();
         let kr = self.bounds.gains.k_r;
