@@ -173,8 +173,8 @@ fn reach_wrench_contains_sampled_wrenches_for_other_groupings() {
 
 #[test]
 fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
-    // Whole rollouts of the controller on the true system. Plans are chosen
-    // among candidate k to come closest to the slip boundary.
+    // Whole rollouts of the controller on the true system, of plans scaled
+    // to come closest to the slip boundary at their k (0 or random).
     use rayon::prelude::*;
     let model = builtin();
     let tb = bounds(&model);
@@ -191,12 +191,15 @@ fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
             let level = level_start(&model, &mut r);
             let dir_a: Vec<f64> = (0..7).map(|_| r.gen_range(-1.0..1.0)).collect();
             let dir_v: Vec<f64> = (0..7).map(|_| r.gen_range(-0.3..0.3)).collect();
+            // Half of the plans at k = 0, half at a random k, so the sets'
+            // dependence on k is checked near the boundary too.
+            let k: Vec<f64> = (0..7).map(|_| if ro % 2 == 0 { 0.0 } else { r.gen_range(-1.0..1.0) }).collect();
             let s = settings(&model, 32);
             let state = |alpha: f64| DesiredState { q: level.q.clone(), qd: dir_v.iter().map(|x| x * alpha).collect(), qdd: dir_a.iter().map(|x| x * alpha).collect() };
             let worst_at = |alpha: f64| -> (f64, ReachSet, Vec<ContactConstraint>) {
                 let reach = reach_iteration(&model, &state(alpha), &s, &tb).unwrap();
                 let cons = contact_constraints(&model, &reach);
-                let w = cons.iter().map(|c| c.sound_upper(&[0.0; 7]).slip).fold(f64::MIN, f64::max);
+                let w = cons.iter().map(|c| c.sound_upper(&k).slip).fold(f64::MIN, f64::max);
                 (w, reach, cons)
             };
             let (mut lo, mut hi) = (0.0, 6.0);
@@ -214,7 +217,7 @@ fn reach_closed_loop_wrench_stays_in_enclosure_near_the_boundary() {
                 }
             }
             let start = state(lo);
-            let best_k = vec![0.0; 7];
+            let best_k = k.clone();
             let plan = Plan::new(start.clone(), best_k.clone(), &s.plan);
             let tp = Model::params_from(&Float, &sample_true(&model, &mut r, ro % 2 == 0));
             let mut steps = 0;
