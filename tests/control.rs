@@ -81,6 +81,56 @@ fn eigen_bound_holds_at_sampled_configurations_and_parameters() {
     eprintln!("eigen bound: σ_m = {} ≤ sampled {lo_seen} (local search {best}); σ_M = {} ≥ sampled {hi_seen}", bound.sigma_m, bound.sigma_max);
 }
 
+/// The eigenvalue bounds at general members of the parameter box, not only
+/// scalings of the nominal inertias: every mass, centre-of-mass and inertia
+/// entry drawn on its own in its interval (a third of them at an end, the
+/// inertia kept symmetric), kept if the body is physically consistent
+/// (`½ tr(I) 1 − I` positive semidefinite, which gives a positive definite
+/// `I` with the triangle inequalities); at random configurations
+/// `σ_m ≤ λ_min(M)` and `λ_max(M) ≤ σ_M`.
+#[test]
+fn eigen_bound_holds_at_general_physical_members_of_the_box() {
+    let model = builtin();
+    let (bound, _) = eigen_bounds_cached(&model, None, &EigenBoundOptions::default()).unwrap();
+    let tally = Tally::new("eigen_bound_general");
+    let mut r = rng(22);
+    let (mut rejected, mut lo_seen) = (0, f64::MAX);
+    let mut checked = 0;
+    while checked < 5_000 {
+        let members: Vec<Inertial> = model
+            .bodies_box()
+            .map(|b| {
+                let mut inertia = [[0.0; 3]; 3];
+                for i in 0..3 {
+                    for j in i..3 {
+                        inertia[i][j] = member_of(&mut r, b.inertia.0[i][j], 0.3);
+                        inertia[j][i] = inertia[i][j];
+                    }
+                }
+                Inertial { mass: member_of(&mut r, b.mass, 0.3), com: std::array::from_fn(|k| member_of(&mut r, b.com.0[k], 0.3)), inertia }
+            })
+            .collect();
+        let physical = members.iter().all(|m| {
+            let half_trace = 0.5 * (m.inertia[0][0] + m.inertia[1][1] + m.inertia[2][2]);
+            let sigma = faer::Mat::<f64>::from_fn(3, 3, |i, j| if i == j { half_trace } else { 0.0 } - m.inertia[i][j]);
+            m.mass > 0.0 && sigma.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().iter().all(|&e| e >= 0.0)
+        });
+        if !physical {
+            rejected += 1;
+            continue;
+        }
+        let q = random_q(&model, &mut r);
+        let (lo, hi) = eig_range(&crba(&Float, &model, &Model::params_from(&Float, &members), &q));
+        lo_seen = lo_seen.min(lo);
+        assert!(tally.check(lo >= bound.sigma_m && hi <= bound.sigma_max), "λ ∈ [{lo}, {hi}] outside [{}, {}]", bound.sigma_m, bound.sigma_max);
+        checked += 1;
+    }
+    tally.finish(5_000);
+    eprintln!("eigen bound at general members: smallest λ_min {lo_seen} against σ_m = {}; {rejected} draws not physical", bound.sigma_m);
+    // The samples come near the bound (a σ_m 1 % too high would fail).
+    assert!(lo_seen < 1.01 * bound.sigma_m, "the smallest sampled λ_min {lo_seen} is far above σ_m = {}", bound.sigma_m);
+}
+
 #[test]
 fn eigen_bound_embedded_certificate_matches_a_fresh_computation() {
     let model = builtin();
