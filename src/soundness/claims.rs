@@ -351,13 +351,16 @@ fn closed_loop_tracking(seed: u64, samples: u64) -> ClaimReport {
         let plan = Plan::new(start.clone(), random_k(r, vertex), &settings);
         let sys = sample_true_system(&model, r, vertex);
         let ctrl = RobustController::new(&model, tb);
-        let _ = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), settings.t_p, 2e-3, |s| {
+        let run = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), settings.t_p, 2e-3, |s| {
             for j in 0..7 {
                 let (e, ed) = ((s.q_des[j] - s.q[j]).abs(), (s.qd_des[j] - s.qd[j]).abs());
                 t.check(e <= tb.eps_p, || format!("batch {b}: start {start:?}, k {:?}, t {}: |e_{j}| = {e} > ε_p", plan.k, s.t));
                 t.check(ed <= tb.eps_v, || format!("batch {b}: start {start:?}, k {:?}, t {}: |ė_{j}| = {ed} > ε_v", plan.k, s.t));
             }
         });
+        // A rollout that stops early (a controller premise failed, or the
+        // mass matrix was not positive definite) voids the guarantee.
+        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
         t
     });
     t.report("closed_loop_tracking", seed)
@@ -380,7 +383,7 @@ fn input_bounds(seed: u64, samples: u64) -> ClaimReport {
         let limits: Vec<_> = reach.intervals.iter().map(|iv| limit_constraints(&model, iv)).collect();
         let sys = sample_true_system(&model, r, b % 2 == 0);
         let ctrl = RobustController::new(&model, tb);
-        let _ = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), s.plan.t_p, 2e-3, |st| {
+        let run = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), s.plan.t_p, 2e-3, |st| {
             if st.t >= s.plan.t_f {
                 return;
             }
@@ -396,6 +399,9 @@ fn input_bounds(seed: u64, samples: u64) -> ClaimReport {
                 t.check(in_interval(range, value), || format!("batch {b}: start {start:?}, k {k:?}, t {}: {:?} of joint {} = {value} outside {range:?}", st.t, c.kind, c.joint));
             }
         });
+        // A rollout that stops early (a controller premise failed, or the
+        // mass matrix was not positive definite) voids the guarantee.
+        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
         t
     });
     t.report("input_bounds", seed)
@@ -426,10 +432,13 @@ fn certificate_verification(seed: u64, samples: u64) -> ClaimReport {
         }
         let sys = sample_true_system(&model, r, b % 2 == 0);
         let ctrl = RobustController::new(&model, tb);
-        let _ = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), plan.t_f, 1e-3, |s| {
+        let run = simulate_chain(&ctrl, &sys.params, std::slice::from_ref(&plan), plan.t_f, 1e-3, |s| {
             let v = check_state(&model, &sys, &[], &s.q, &s.qd, &s.qdd, &s.u);
             t.check(v.is_none(), || format!("batch {b}: start {:?}, k {:?}, t {}: {:?} on a Proved certificate", start.q, plan.k, s.t, v));
         });
+        // A rollout that stops early (a controller premise failed, or the
+        // mass matrix was not positive definite) voids the guarantee.
+        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
         t
     });
     t.report("certificate_verification", seed)
