@@ -258,16 +258,19 @@ pub fn sample_true(model: &waitr::model::Model, r: &mut impl Rng, vertex: bool) 
         .collect()
 }
 
-/// `‖C(q, q̇)‖_F` at the given parameters, from the passivity RNEA
-/// (column `i`: `q̇_a = e_i`, `q̈_a = 0`, no gravity; the model has no damping).
+/// `‖C(q, q̇)‖_F` at the given parameters, from the passivity RNEA: column
+/// `i` is the torque at `q̇_a = e_i`, `q̈_a = 0`, no gravity, less the torque
+/// at `q̇_a = 0` (the damping `D q̇`, which uses the actual `q̇`).
 pub fn c_norm(model: &waitr::model::Model, p: &[waitr::model::BodyParams<waitr::spatial::Float>], q: &[f64], qd: &[f64]) -> f64 {
     let n = q.len();
+    let zero = vec![0.0; n];
+    let tau = |qd_aux: &[f64]| waitr::dynamics::rnea(&waitr::spatial::Float, model, p, &waitr::dynamics::RneaInput { q, qd, qd_aux: Some(qd_aux), qdd: &zero, gravity: false }).tau;
+    let damping = tau(&zero);
     (0..n)
         .map(|i| {
             let mut e = vec![0.0; n];
             e[i] = 1.0;
-            let input = waitr::dynamics::RneaInput { q, qd, qd_aux: Some(&e), qdd: &vec![0.0; n], gravity: false };
-            waitr::dynamics::rnea(&waitr::spatial::Float, model, p, &input).tau.iter().map(|x| x * x).sum::<f64>()
+            tau(&e).iter().zip(&damping).map(|(x, d)| (x - d) * (x - d)).sum::<f64>()
         })
         .sum::<f64>()
         .sqrt()
