@@ -102,7 +102,7 @@ pub fn integrate_step(
             return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
         }
         if !c.decrease_ok {
-            return Err(crate::Error::domain(format!("t = {t}: the applied input misses the Lyapunov decrease condition")));
+            return Err(crate::Error::domain(format!("t = {t}: the applied input misses the Lyapunov decrease condition or the robust input's bound")));
         }
         Ok((forward_dynamics(model, true_params, q, qd, &c.u)?, c))
     };

@@ -339,6 +339,12 @@ fn occupancy(seed: u64, samples: u64) -> ClaimReport {
     t.report("occupancy", seed)
 }
 
+/// A rollout that stops early (a controller premise failed, or the mass
+/// matrix was not positive definite) voids the guarantee: an escape.
+fn check_rollout_ran<T>(t: &mut Tally, run: &crate::error::Result<T>, context: impl FnOnce() -> String) {
+    t.check(run.is_ok(), || format!("{}: the rollout stopped: {}", context(), run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
+}
+
 fn closed_loop_tracking(seed: u64, samples: u64) -> ClaimReport {
     let model = builtin();
     let tb = bounds(&model);
@@ -358,9 +364,7 @@ fn closed_loop_tracking(seed: u64, samples: u64) -> ClaimReport {
                 t.check(ed <= tb.eps_v, || format!("batch {b}: start {start:?}, k {:?}, t {}: |ė_{j}| = {ed} > ε_v", plan.k, s.t));
             }
         });
-        // A rollout that stops early (a controller premise failed, or the
-        // mass matrix was not positive definite) voids the guarantee.
-        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
+        check_rollout_ran(&mut t, &run, || format!("batch {b}: start {start:?}"));
         t
     });
     t.report("closed_loop_tracking", seed)
@@ -399,9 +403,7 @@ fn input_bounds(seed: u64, samples: u64) -> ClaimReport {
                 t.check(in_interval(range, value), || format!("batch {b}: start {start:?}, k {k:?}, t {}: {:?} of joint {} = {value} outside {range:?}", st.t, c.kind, c.joint));
             }
         });
-        // A rollout that stops early (a controller premise failed, or the
-        // mass matrix was not positive definite) voids the guarantee.
-        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
+        check_rollout_ran(&mut t, &run, || format!("batch {b}: start {start:?}"));
         t
     });
     t.report("input_bounds", seed)
@@ -436,9 +438,7 @@ fn certificate_verification(seed: u64, samples: u64) -> ClaimReport {
             let v = check_state(&model, &sys, &[], &s.q, &s.qd, &s.qdd, &s.u);
             t.check(v.is_none(), || format!("batch {b}: start {:?}, k {:?}, t {}: {:?} on a Proved certificate", start.q, plan.k, s.t, v));
         });
-        // A rollout that stops early (a controller premise failed, or the
-        // mass matrix was not positive definite) voids the guarantee.
-        t.check(run.is_ok(), || format!("batch {b}: start {start:?}: the rollout stopped: {}", run.as_ref().err().map(|e| e.to_string()).unwrap_or_default()));
+        check_rollout_ran(&mut t, &run, || format!("batch {b}: start {start:?}"));
         t
     });
     t.report("certificate_verification", seed)
