@@ -177,7 +177,7 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
     let ctrl = RobustController::new(&model, tb);
     let settings = PlanSettings::for_joints(n);
     let rollouts = 200usize;
-    let results: Vec<(usize, f64, f64, f64, f64)> = (0..rollouts)
+    let results: Vec<(usize, f64, f64, f64, f64, f64)> = (0..rollouts)
         .into_par_iter()
         .map(|i| {
             let mut r = rng(1000 + i as u64);
@@ -194,9 +194,14 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
                 start = DesiredState { q, qd, qdd };
                 plans.push(plan);
             }
-            let (mut steps, mut worst_e, mut worst_ed, mut worst_u, mut worst_a) = (0usize, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            let (mut steps, mut worst_e, mut worst_ed, mut worst_u, mut worst_a, mut worst_v) = (0usize, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
             simulate_chain(&ctrl, &tp, &plans, settings.t_p, 2e-3, |s| {
                 steps += 1;
+                // V(r) = ½ rᵀ M(q; Δ*) r itself, against the level it is proved below.
+                let rv: Vec<f64> = (0..n).map(|j| (s.qd_des[j] - s.qd[j]) + tb.gains.k_r * (s.q_des[j] - s.q[j])).collect();
+                let m = crba(&Float, &model, &tp, &s.q);
+                let v: f64 = 0.5 * (0..n).map(|a| (0..n).map(|b| rv[a] * m[a][b] * rv[b]).sum::<f64>()).sum::<f64>();
+                worst_v = worst_v.max(v / tb.checked_level());
                 let cn = c_norm(&model, &tp, &s.q, &s.qd);
                 let acc_bound = tb.acceleration_deviation(s.rho_norm, cn);
                 let u_bound = tb.robust_input_bound(s.rho_norm);
@@ -209,15 +214,16 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
                 worst_u = worst_u.max(tau_nom_gap / u_bound);
             })
             .unwrap();
-            (steps, worst_e, worst_ed, worst_u, worst_a)
+            (steps, worst_e, worst_ed, worst_u, worst_a, worst_v)
         })
         .collect();
     let steps: usize = results.iter().map(|r| r.0).sum();
-    let max = |k: usize| results.iter().map(|r| [r.1, r.2, r.3, r.4][k]).fold(0.0, f64::max);
+    let max = |k: usize| results.iter().map(|r| [r.1, r.2, r.3, r.4, r.5][k]).fold(0.0, f64::max);
     eprintln!(
-        "closed loop: {rollouts} rollouts, {steps} steps; worst |e|/ε_p = {:.4}, |ė|/ε_v = {:.4}, λ/bound = {:.4}, |q̈ − q̈_d|/bound = {:.4}",
-        max(0), max(1), max(2), max(3)
+        "closed loop: {rollouts} rollouts, {steps} steps; worst |e|/ε_p = {:.4}, |ė|/ε_v = {:.4}, λ/bound = {:.4}, |q̈ − q̈_d|/bound = {:.4}, V/V_L = {:.4}",
+        max(0), max(1), max(2), max(3), max(4)
     );
+    assert!(max(4) <= 1.0, "V above the checked level V_L");
     assert!(steps >= rollouts * 1000, "too few steps checked: {steps}");
     assert!(max(0) <= 1.0, "position tracking error above ε_p");
     assert!(max(1) <= 1.0, "velocity tracking error above ε_v");
