@@ -363,3 +363,69 @@ fn interval_mat_transpose_vec_equals_transpose_then_product_bit_for_bit() {
     }
     assert_eq!(checked, 20_000);
 }
+
+/// A sub-interval of `iv`: a point of it, or the hull of two of its members.
+fn sub_interval(r: &mut impl Rng, iv: Interval) -> Interval {
+    let (a, b) = (member(r, iv), member(r, iv));
+    if r.gen_bool(0.3) { Interval::point(a) } else { Interval::new(a.min(b), a.max(b)).unwrap() }
+}
+
+/// Premise (M4) of `proofs/control_mismatch.md` for the single operations:
+/// for `X ⊆ X'` and `Y ⊆ Y'`, `X ∘ Y ⊆ X' ∘ Y'` for `+ − ×`, `sqr`, scaling,
+/// and the vector and matrix products the RNEA composes. The one exception
+/// the proof names, residual (U), is a product whose exact value underflows
+/// below `2⁻¹⁰⁷⁵`, where the outward step away from an exact zero moves an
+/// end by `2⁻¹⁰⁷⁴`; every failure must be of that kind, and none may occur
+/// for magnitudes above `10⁻¹⁵⁰`.
+#[test]
+fn interval_arithmetic_is_inclusion_isotone() {
+    let tally = Tally::new("interval_isotone");
+    let mut r = rng(0x150);
+    let (mut residual, mut ops) = (0u64, 0u64);
+    // Within one step of 2^-1074 of the wider result: the residual (U).
+    let near = |inner: Interval, outer: Interval| inner.lo() >= outer.lo() - f64::from_bits(1) && inner.hi() <= outer.hi() + f64::from_bits(1);
+    let mut check = |inner: Interval, outer: Interval, what: &str, tiny: bool, residual: &mut u64| {
+        ops += 1;
+        let ok = outer.contains_interval(inner);
+        if !ok && tiny && near(inner, outer) {
+            *residual += 1;
+            return;
+        }
+        assert!(tally.check(ok), "{what}: {inner} ⊄ {outer}");
+    };
+    for _ in 0..20_000 {
+        let (xo, yo) = (random_interval(&mut r), random_interval(&mut r));
+        let (x, y) = (sub_interval(&mut r, xo), sub_interval(&mut r, yo));
+        let tiny = xo.mag() * yo.mag() < 1e-150 || [xo.lo(), xo.hi(), yo.lo(), yo.hi()].iter().any(|v| *v != 0.0 && v.abs() < 1e-150);
+        check(x + y, xo + yo, "sum", false, &mut residual);
+        check(x - y, xo - yo, "difference", false, &mut residual);
+        check(x * y, xo * yo, "product", tiny, &mut residual);
+        check(x.sqr(), xo.sqr(), "square", tiny, &mut residual);
+        let c = wild(&mut r);
+        let tiny_c = tiny || (c != 0.0 && c.abs() < 1e-150) || xo.mag() * c.abs() < 1e-150;
+        check(x.scale(c), xo.scale(c), "scaling", tiny_c, &mut residual);
+    }
+    for _ in 0..5_000 {
+        let mo = IMat3(std::array::from_fn(|_| std::array::from_fn(|_| random_interval(&mut r))));
+        let (vo, wo) = (IVec3(std::array::from_fn(|_| random_interval(&mut r))), IVec3(std::array::from_fn(|_| random_interval(&mut r))));
+        let m = IMat3(std::array::from_fn(|i| std::array::from_fn(|j| sub_interval(&mut r, mo.0[i][j]))));
+        let (v, w) = (IVec3(std::array::from_fn(|i| sub_interval(&mut r, vo.0[i]))), IVec3(std::array::from_fn(|i| sub_interval(&mut r, wo.0[i]))));
+        let tiny = mo.0.iter().flatten().chain(vo.0.iter()).chain(wo.0.iter()).any(|iv| [iv.lo(), iv.hi()].iter().any(|e| *e != 0.0 && e.abs() < 1e-150));
+        // Sums of tiny products: allow the residual's step in each term.
+        for (a, b) in m.mul_vec(v).0.iter().zip(mo.mul_vec(vo).0) {
+            check(*a, b, "matrix-vector product", tiny, &mut residual);
+        }
+        for (a, b) in v.cross(w).0.iter().zip(vo.cross(wo).0) {
+            check(*a, b, "cross product", tiny, &mut residual);
+        }
+    }
+    // The residual itself, made on purpose: [0, 1e-300]·[1e-300, 2e-300] has
+    // the exact lower end 0, its sub-interval [1e-301, 1e-300]·[..] a lower
+    // end that underflows and steps to −2^-1074.
+    let (xo, yo) = (Interval::new(0.0, 1e-300).unwrap(), Interval::new(1e-300, 2e-300).unwrap());
+    let made = residual;
+    check(Interval::new(1e-301, 1e-300).unwrap() * yo, xo * yo, "product", true, &mut residual);
+    assert_eq!(residual, made + 1, "the residual (U) case was not recognised as one");
+    tally.finish(100_000 + 30_000);
+    eprintln!("interval isotonicity: {ops} operations compared, {residual} residual (U) cases (tiny magnitudes, one step of 2^-1074; one made on purpose)");
+}
