@@ -22,6 +22,17 @@ fn eig_range(m: &[Vec<f64>]) -> (f64, f64) {
     (ev.iter().cloned().fold(f64::MAX, f64::min), ev.iter().cloned().fold(f64::MIN, f64::max))
 }
 
+/// `½ xᵀ M x` (`V(r)` for `x = r`).
+fn half_quad(m: &[Vec<f64>], x: &[f64]) -> f64 {
+    0.5 * (0..x.len()).map(|i| (0..x.len()).map(|j| x[i] * m[i][j] * x[j]).sum::<f64>()).sum::<f64>()
+}
+
+/// The unit eigenvector of `M`'s smallest eigenvalue (faer's sign).
+fn weakest_eigenvector(m: &[Vec<f64>]) -> Vec<f64> {
+    let eig = faer::Mat::<f64>::from_fn(m.len(), m.len(), |i, j| m[i][j]).self_adjoint_eigen(faer::Side::Lower).unwrap();
+    (0..m.len()).map(|i| eig.U()[(i, 0)]).collect()
+}
+
 fn random_q(model: &Model, r: &mut impl Rng) -> Vec<f64> {
     model
         .joints
@@ -200,8 +211,7 @@ fn control_closed_loop_stays_within_tracking_input_and_acceleration_bounds() {
                 // V(r) = ½ rᵀ M(q; Δ*) r itself, against the level it is proved below.
                 let rv: Vec<f64> = (0..n).map(|j| (s.qd_des[j] - s.qd[j]) + tb.gains.k_r * (s.q_des[j] - s.q[j])).collect();
                 let m = crba(&Float, &model, &tp, &s.q);
-                let v: f64 = 0.5 * (0..n).map(|a| (0..n).map(|b| rv[a] * m[a][b] * rv[b]).sum::<f64>()).sum::<f64>();
-                worst_v = worst_v.max(v / tb.checked_level());
+                worst_v = worst_v.max(half_quad(&m, &rv) / tb.checked_level());
                 let cn = c_norm(&model, &tp, &s.q, &s.qd);
                 let acc_bound = tb.acceleration_deviation(s.rho_norm, cn);
                 let u_bound = tb.robust_input_bound(s.rho_norm);
@@ -259,17 +269,16 @@ fn control_resting_input_bound_covers_the_controller_holding_a_pose() {
                 let q: Vec<f64> = (0..n).map(|j| q_d[j] - e[j]).collect();
                 let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
                 let m = crba(&Float, &model, &truth, &q);
-                let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i][j]);
                 let dir: Vec<f64> = if s % 3 == 0 {
-                    let eig = a.self_adjoint_eigen(faer::Side::Lower).unwrap();
+                    let weakest = weakest_eigenvector(&m);
                     let sign = if r.gen_bool(0.5) { 1.0 } else { -1.0 };
-                    (0..n).map(|i| sign * eig.U()[(i, 0)]).collect()
+                    weakest.iter().map(|x| sign * x).collect()
                 } else {
                     (0..n).map(|_| r.gen_range(-1.0..1.0)).collect()
                 };
                 // Scale r so that V(r) = level · V_M (slightly inside: the
                 // invariance is of the exact V, the scale is computed in floats).
-                let quad: f64 = (0..n).map(|i| (0..n).map(|j| dir[i] * m[i][j] * dir[j]).sum::<f64>()).sum();
+                let quad = 2.0 * half_quad(&m, &dir);
                 let level = if s % 3 == 0 { 1.0 - 1e-9 } else { r.gen_range(0.0..1.0) };
                 let scale = (2.0 * tb.gains.v_m * level / quad).sqrt();
                 let rv: Vec<f64> = dir.iter().map(|d| d * scale).collect();
@@ -514,13 +523,11 @@ fn control_decrease_condition_holds_at_the_checked_level_and_not_below_v_m() {
                 let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
                 let m = crba(&Float, &model, &truth, &q);
                 let dir: Vec<f64> = if s % 3 == 0 {
-                    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| m[i][j]);
-                    let eig = a.self_adjoint_eigen(faer::Side::Lower).unwrap();
-                    (0..n).map(|i| eig.U()[(i, 0)]).collect()
+                    weakest_eigenvector(&m)
                 } else {
                     (0..n).map(|_| r.gen_range(-1.0..1.0)).collect()
                 };
-                let quad: f64 = (0..n).map(|i| (0..n).map(|j| dir[i] * m[i][j] * dir[j]).sum::<f64>()).sum();
+                let quad = 2.0 * half_quad(&m, &dir);
                 let level = if s % 3 == 0 { 1.0 + 1e-10 } else { r.gen_range(0.0..1.0) };
                 let scale = (2.0 * tb.gains.v_m * level / quad).sqrt();
                 // r = ė + K_r e, so q̇ = q̇_d − (r − K_r e).
@@ -569,10 +576,7 @@ fn control_closed_loop_from_the_invariant_set_boundary_stays_within_its_bounds()
     let tb = TrackingBounds::certified(&model).unwrap();
     let ctrl = RobustController::new(&model, tb);
     let settings = PlanSettings::for_joints(n);
-    let v_of = |tp: &[waitr::model::BodyParams<Float>], q: &[f64], rv: &[f64]| {
-        let m = crba(&Float, &model, tp, q);
-        0.5 * (0..n).map(|i| (0..n).map(|j| rv[i] * m[i][j] * rv[j]).sum::<f64>()).sum::<f64>()
-    };
+    let v_of = |tp: &[waitr::model::BodyParams<Float>], q: &[f64], rv: &[f64]| half_quad(&crba(&Float, &model, tp, q), rv);
     let rollouts = 64u64;
     let results: Vec<(usize, f64, [f64; 5])> = (0..rollouts)
         .into_par_iter()
@@ -592,9 +596,8 @@ fn control_closed_loop_from_the_invariant_set_boundary_stays_within_its_bounds()
             let (mut q, qd_des, _) = desired(0.0);
             // r = ė (e = 0) along the weakest eigenvector, V(r) = (1 − 1e-9) V_M.
             let m = crba(&Float, &model, &tp, &q);
-            let eig = faer::Mat::<f64>::from_fn(n, n, |a, b| m[a][b]).self_adjoint_eigen(faer::Side::Lower).unwrap();
             let sign = if r.gen_bool(0.5) { 1.0 } else { -1.0 };
-            let dir: Vec<f64> = (0..n).map(|a| sign * eig.U()[(a, 0)]).collect();
+            let dir: Vec<f64> = weakest_eigenvector(&m).iter().map(|x| sign * x).collect();
             let scale = (2.0 * tb.gains.v_m * (1.0 - 1e-9) / (2.0 * v_of(&tp, &q, &dir))).sqrt();
             let mut qd: Vec<f64> = (0..n).map(|j| qd_des[j] - scale * dir[j]).collect();
             let t_end = settings.t_p + settings.t_f;
