@@ -42,8 +42,8 @@ fn dynamics(c: &mut Criterion) {
 fn closed_loop(c: &mut Criterion) {
     use rand::SeedableRng;
     use waitr::control::{Gains, RobustController, TrackingBounds};
-    use waitr::sim::{check_state, integrate_step, sample_true_system, Integrator};
-    use waitr::trajectory::{DesiredState, Plan, PlanSettings};
+    use waitr::sim::{check_state, integrate_step, sample_true_system, ExactChain, Integrator};
+    use waitr::trajectory::{DesiredState, ExactPlan, Plan, PlanSettings};
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
     let ctrl = RobustController::new(&model, tb);
@@ -56,16 +56,21 @@ fn closed_loop(c: &mut Criterion) {
     let qd: Vec<f64> = qds.iter().map(|x| x - 4e-3).collect();
     c.bench_function("robust controller at a state (mismatch bound + rounding check)", |b| b.iter(|| ctrl.control(black_box(&q), &qd, &qs, &qds, &qdds)));
     c.bench_function("robust controller at a state (mismatch bound only)", |b| b.iter(|| ctrl.control_with(black_box(&q), &qd, &qs, &qds, &qdds, false)));
+    let exact_plan = ExactPlan::new(&plan);
+    c.bench_function("enclosure of the exact plan at a step start", |b| b.iter(|| ExactChain::at(black_box(&exact_plan), 0.4, 0, 1e-3)));
+    let exact = ExactChain::at(&exact_plan, 0.4, 0, 1e-3);
+    c.bench_function("robust controller at a state, checked against the exact plan's enclosure", |b| b.iter(|| ctrl.control_against(black_box(&q), &qd, &qs, &qds, &qdds, &exact)));
     let desired = |t: f64| plan.eval(t);
     for (integrator, label) in [(Integrator::Rk4, "closed-loop RK4 step, 1 ms (controller at 4 stages, true forward dynamics)"), (Integrator::Midpoint, "closed-loop midpoint step, 1 ms (controller at 2 stages, true forward dynamics)")] {
         c.bench_function(label, |b| {
             b.iter(|| {
                 let (mut q, mut qd) = (q.clone(), qd.clone());
-                integrate_step(integrator, &ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q, &mut qd).unwrap()
+                let exact = ExactChain::at(&exact_plan, 0.4, 0, 1e-3);
+                integrate_step(integrator, &ctrl, &sys.params, &desired, Some(&exact), 0.4, 1e-3, &mut q, &mut qd).unwrap()
             })
         });
     }
-    let rec = integrate_step(Integrator::Rk4, &ctrl, &sys.params, &desired, 0.4, 1e-3, &mut q.clone(), &mut qd.clone()).unwrap();
+    let rec = integrate_step(Integrator::Rk4, &ctrl, &sys.params, &desired, Some(&exact), 0.4, 1e-3, &mut q.clone(), &mut qd.clone()).unwrap();
     c.bench_function("monitor check of one state (contact, limits; no obstacles)", |b| b.iter(|| check_state(&model, &sys, &[], black_box(&rec.q), &rec.qd, &rec.qdd, &rec.u)));
 }
 

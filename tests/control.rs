@@ -13,7 +13,7 @@ use waitr::interval::{IVec3, Interval};
 use waitr::model::{builtin, Inertial, Model};
 use waitr::sim::simulate_chain;
 use waitr::spatial::{Float, Intervals};
-use waitr::trajectory::{DesiredState, Plan, PlanSettings};
+use waitr::trajectory::{DesiredState, ExactPlan, Plan, PlanEnclosure, PlanSettings};
 
 
 fn eig_range(m: &[Vec<f64>]) -> (f64, f64) {
@@ -540,12 +540,12 @@ fn control_decrease_condition_holds_at_the_checked_level_and_not_below_v_m() {
                 if out.lambda > 0.0 {
                     acting += 1;
                     let below = tb.gains.v_m * (1.0 - 1e-9);
-                    failed_below += !ctrl.decrease_condition_holds(&q, &qd, &q_d, &qd_d, out.rho_norm, &out.u, &out.tau_nom, below) as usize;
+                    failed_below += !ctrl.decrease_condition_holds(&q, &qd, &PlanEnclosure::points(&q_d, &qd_d, &qdd_d), out.rho_norm, &out.u, &out.tau_nom, below) as usize;
                 }
                 let r_norm2: f64 = out.r.iter().map(|x| x * x).sum();
                 if 0.5 * tb.sigma_max * r_norm2 > 0.9 * tb.gains.v_m {
                     near += 1;
-                    failed_nominal += !ctrl.decrease_condition_holds(&q, &qd, &q_d, &qd_d, out.rho_norm, &out.tau_nom, &out.tau_nom, tb.checked_level()) as usize;
+                    failed_nominal += !ctrl.decrease_condition_holds(&q, &qd, &PlanEnclosure::points(&q_d, &qd_d, &qdd_d), out.rho_norm, &out.tau_nom, &out.tau_nom, tb.checked_level()) as usize;
                 }
             }
             (acting, failed_below, near, failed_nominal, input_ratio)
@@ -605,7 +605,7 @@ fn control_closed_loop_from_the_invariant_set_boundary_stays_within_its_bounds()
             let (mut steps, mut first_level) = (0usize, f64::NAN);
             let mut worst = [0.0f64; 5];
             for s in 0..(t_end / dt).round() as usize {
-                let st = integrate_step(Integrator::Rk4, &ctrl, &tp, &desired, s as f64 * dt, dt, &mut q, &mut qd).unwrap();
+                let st = integrate_step(Integrator::Rk4, &ctrl, &tp, &desired, None, s as f64 * dt, dt, &mut q, &mut qd).unwrap();
                 let rv: Vec<f64> = (0..n).map(|j| (st.qd_des[j] - st.qd[j]) + tb.gains.k_r * (st.q_des[j] - st.q[j])).collect();
                 let level = v_of(&tp, &st.q, &rv) / tb.gains.v_m;
                 if s == 0 {
@@ -640,4 +640,112 @@ fn control_closed_loop_from_the_invariant_set_boundary_stays_within_its_bounds()
     for (k, what) in ["V above V_M", "position error above ε_p", "velocity error above ε_v", "robust input above its bound", "acceleration deviation above its bound"].iter().enumerate() {
         assert!(worst(k) <= 1.0, "{what}: {}", worst(k));
     }
+}
+
+/// The strict float plan (`proofs/control_tracking.md`, "The float plan"):
+/// the law is evaluated at `Plan::eval`, its premises are proved for the
+/// exact plan, enclosed at the time (`ExactChain::at`). At states near and
+/// just above `V_M` along the weakest eigenvector of the true `M`, on random
+/// plans at random times, every checked call passes. The room that the
+/// checked level leaves is needed: at the level of `LEVEL_INFLATION = 10⁻⁹`
+/// (`V_M (1 + 10⁻¹⁰)`) the check over the enclosures fails at some of these
+/// states, while at the float desired signals taken as exact it passes.
+#[test]
+fn control_checks_against_the_exact_plan_pass_at_the_checked_level_and_need_its_room() {
+    use waitr::sim::ExactChain;
+    let model = builtin();
+    let n = model.dof();
+    let tb = TrackingBounds::certified(&model).unwrap();
+    let ctrl = RobustController::new(&model, tb);
+    let settings = PlanSettings::for_joints(n);
+    let old_level = tb.gains.v_m * (1.0 + 1e-10);
+    let tally = Tally::new("control_exact_plan_checks");
+    let counts: Vec<(usize, usize, usize, f64)> = (0..50u64)
+        .into_par_iter()
+        .map(|seed| {
+            let mut r = rng(9_100 + seed);
+            let (mut acting, mut failed_old, mut failed_old_points, mut widest) = (0, 0, 0, 0.0f64);
+            for s in 0..40 {
+                let start = DesiredState {
+                    q: random_q(&model, &mut r).iter().map(|x| x.clamp(-2.5, 2.5)).collect(),
+                    qd: (0..n).map(|_| r.gen_range(-1.0..1.0)).collect(),
+                    qdd: (0..n).map(|_| r.gen_range(-2.0..2.0)).collect(),
+                };
+                let plan = Plan::new(start, (0..n).map(|_| r.gen_range(-1.0..1.0)).collect(), &settings);
+                let steps = r.gen_range(0..2000usize);
+                let t = steps as f64 * 1e-3;
+                let exact = ExactChain::at(&ExactPlan::new(&plan), 0.0, steps, 1e-3);
+                widest = exact.q.iter().chain(&exact.qd).map(|x| x.width()).fold(widest, f64::max);
+                let (q_d, qd_d, qdd_d) = plan.eval(t);
+                let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
+                let q = q_d.clone();
+                let m = crba(&Float, &model, &truth, &q);
+                let dir = weakest_eigenvector(&m);
+                let level = if s % 2 == 0 { 1.0 + r.gen_range(0.0..5e-8) } else { r.gen_range(0.9..1.0) };
+                let scale = (2.0 * tb.gains.v_m * level / (2.0 * half_quad(&m, &dir))).sqrt();
+                let qd: Vec<f64> = (0..n).map(|j| qd_d[j] - dir[j] * scale).collect();
+                let out = ctrl.control_against(&q, &qd, &q_d, &qd_d, &qdd_d, &exact);
+                assert!(tally.check(out.rounding_ok && out.decrease_ok), "seed {seed}, sample {s}: a checked call against the exact plan failed");
+                if out.lambda > 0.0 {
+                    acting += 1;
+                    failed_old += !ctrl.decrease_condition_holds(&q, &qd, &exact, out.rho_norm, &out.u, &out.tau_nom, old_level) as usize;
+                    failed_old_points += !ctrl.decrease_condition_holds(&q, &qd, &PlanEnclosure::points(&q_d, &qd_d, &qdd_d), out.rho_norm, &out.u, &out.tau_nom, old_level) as usize;
+                }
+            }
+            (acting, failed_old, failed_old_points, widest)
+        })
+        .collect();
+    tally.finish(50 * 40);
+    let (acting, failed_old, failed_old_points) = counts.iter().fold((0, 0, 0), |a, c| (a.0 + c.0, a.1 + c.1, a.2 + c.2));
+    let widest = counts.iter().map(|c| c.3).fold(0.0, f64::max);
+    eprintln!("checks against the exact plan: robust term acting at {acting} of 2000 states; at V_M (1 + 1e-10) the check fails at {failed_old} over the enclosures (widest {widest:.1e}) and at {failed_old_points} at the float signals");
+    assert!(acting > 500, "the robust term acted at only {acting} states");
+    assert!(failed_old > 0, "the enclosures never needed more room than V_M (1 + 1e-10) leaves");
+    assert_eq!(failed_old_points, 0, "at the float signals the old level should suffice");
+}
+
+/// `TrackingBounds::level_after_switch`: a jump `δ_r = δ_q̇ + K_r δ_q` of
+/// the desired signals at a switch moves `V = ½ rᵀ M r` (true `M`) by no
+/// more than the bound, for states with `V ≤ V_L + excess` and jumps from
+/// `10⁻¹²` to `10⁻²`; aligned jumps along the strongest direction come
+/// within a few per cent of it.
+#[test]
+fn control_level_after_switch_bounds_the_lyapunov_jump() {
+    let model = builtin();
+    let n = model.dof();
+    let tb = TrackingBounds::certified(&model).unwrap();
+    let v_l = tb.checked_level();
+    let tally = Tally::new("control_level_after_switch");
+    let mut r = rng(9_300);
+    let mut tightest = 0.0f64;
+    for s in 0..4000 {
+        let truth = Model::params_from(&Float, &sample_true(&model, &mut r, s % 2 == 0));
+        let q = random_q(&model, &mut r);
+        let m = crba(&Float, &model, &truth, &q);
+        let excess = if s % 3 == 0 { 0.0 } else { v_l * r.gen_range(0.0..1e-3) };
+        let dir: Vec<f64> = (0..n).map(|_| r.gen_range(-1.0..1.0)).collect();
+        let v_before = (v_l + excess) * r.gen_range(0.5..1.0);
+        let scale = (v_before / half_quad(&m, &dir)).sqrt();
+        let r_before: Vec<f64> = dir.iter().map(|x| x * scale).collect();
+        let size = 10f64.powf(r.gen_range(-12.0..-2.0));
+        // Half the jumps along r itself (the worst direction for a norm).
+        let (dq, dqd): (Vec<f64>, Vec<f64>) = if s % 2 == 0 {
+            let u: Vec<f64> = r_before.iter().map(|x| x / scale / dir.iter().map(|d| d * d).sum::<f64>().sqrt()).collect();
+            let a = r.gen_range(0.0..1.0);
+            (u.iter().map(|x| a * size * x / tb.gains.k_r).collect(), u.iter().map(|x| (1.0 - a) * size * x).collect())
+        } else {
+            ((0..n).map(|_| size * r.gen_range(-1.0..1.0)).collect(), (0..n).map(|_| size * r.gen_range(-1.0..1.0)).collect())
+        };
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let r_after: Vec<f64> = (0..n).map(|j| r_before[j] + dqd[j] + tb.gains.k_r * dq[j]).collect();
+        let rise = half_quad(&m, &r_after) - v_l;
+        let bound = tb.level_after_switch(excess, norm(&dq), norm(&dqd));
+        assert!(tally.check(rise <= bound), "sample {s}: V − V_L = {rise:e} above the bound {bound:e}");
+        if rise > 0.0 && bound > 0.0 {
+            tightest = tightest.max(rise / bound);
+        }
+    }
+    tally.finish(4000);
+    eprintln!("level after a switch: V − V_L reaches {tightest:.3} of its bound");
+    assert!(tightest > 0.3, "the bound was never approached ({tightest:.3})");
 }

@@ -83,3 +83,46 @@ fn simulator_executor_matches_simulate_chain() {
     assert_eq!(err.0, "test");
     assert!((err.1 - 0.5).abs() < 1.5e-3, "stopped at {}", err.1);
 }
+
+/// The exact chain's switches (`proofs/control_tracking.md`, "The float
+/// plan"): along a receding-horizon chain of plans, each started at the
+/// previous plan's float `Plan::eval(t_p)`, the executor bounds every jump
+/// of the exact chain, and the bounds stay inside the room
+/// `TrackingBounds::switch_room` leaves. The jumps are real (a few ulps,
+/// not zero) and the check can fail: a plan started 10⁻⁵ rad off the
+/// previous one stops the simulation at the switch.
+#[test]
+fn simulator_exact_chain_bounds_every_switch_within_its_room() {
+    let (model, tb) = setup();
+    let settings = PlanSettings::for_joints(7);
+    let p = model.nominal_params(&waitr::spatial::Float);
+    let mut start = DesiredState::at_rest(vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0]);
+    let mut sim = Simulator::new(RobustController::new(&model, tb), p.clone(), start.q.clone(), 1e-3, Box::new(|_| None));
+    let ks = [[0.5, -0.3, 0.2, 0.4, -0.6, 0.3, 0.1], [-0.2, 0.4, -0.5, 0.1, 0.3, -0.4, 0.6], [0.3, 0.3, -0.3, -0.3, 0.2, 0.2, -0.2], [0.0, -0.5, 0.5, 0.0, -0.1, 0.1, 0.4]];
+    let mut last = None;
+    for k in ks {
+        let plan = Plan::new(start.clone(), k.to_vec(), &settings);
+        sim.execute(&plan, 0.0, settings.t_p).unwrap();
+        let (q, qd, qdd) = plan.eval(settings.t_p);
+        start = DesiredState { q, qd, qdd };
+        last = Some(plan);
+    }
+    // Brake on the last plan: a continuation, bounded like a switch.
+    let last = last.unwrap();
+    sim.execute(&last, settings.t_p, last.t_f).unwrap();
+    let (v_room, q_room) = tb.switch_room();
+    let c = &sim.chain;
+    eprintln!("exact chain: {} switches, worst jump {:.2e}, V excess {:.2e} of {v_room:.2e}, position jumps {:.2e} of {q_room:.2e}", c.switches, c.worst_jump, c.excess, c.position_jumps);
+    assert_eq!(c.switches, 4);
+    assert!(c.worst_jump > 0.0 && c.excess > 0.0, "no jump was bounded");
+    assert!(c.excess < 1e-4 * v_room && c.position_jumps < 1e-4 * q_room, "the jumps use more room than expected");
+    // A start off the previous plan's end by 1e-5 rad: far beyond the room.
+    let mut off = start.clone();
+    off.q[2] += 1e-5;
+    let mut sim2 = Simulator::new(RobustController::new(&model, tb), p, last.start.q.clone(), 1e-3, Box::new(|_| None));
+    sim2.qd = last.start.qd.clone();
+    let b = Plan::new(off, vec![0.0; 7], &settings);
+    sim2.execute(&last, 0.0, settings.t_p).unwrap();
+    let err = sim2.execute(&b, 0.0, settings.t_p).unwrap_err();
+    assert!(err.0.contains("jumps"), "unexpected error {}", err.0);
+}

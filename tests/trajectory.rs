@@ -188,24 +188,28 @@ fn trajectory_extrema_match_dense_sampling_and_finite_differences() {
 /// times: the float `Plan::eval` the controller tracks lies within a tiny
 /// distance of the exact plan, bounded by the plain interval enclosure of
 /// the exact plan at that time (`enclose_plan_interval` over the interval
-/// `t / t_f`, which contains the exact value). The bound must stay a tenth
-/// of the room that the controller's checked level leaves in `eps_p`,
-/// `eps_v` and the `q̈_a` box (`4.4·10⁻¹⁰` of them,
-/// `proofs/control_tracking.md`). At `t_p` the next plan starts from the
-/// float value, so the gap there bounds the exact chain's jump at a switch;
-/// the jump it makes in `V`, summed over switches one `t_p` apart with the
-/// decay `(H6)` gives, must stay within half of what `eps` allows above the
-/// checked level. `t_f` of 2 s (the default), 1.5 and 3 s (not powers of
+/// `t / t_f`, which contains the exact value). The controller's checks are
+/// made over such enclosures and the jumps at switches bounded at run time
+/// (`proofs/control_tracking.md`, "The float plan"); this measures how much
+/// of the room they use. The bound must stay a tenth of the room
+/// `TrackingBounds::switch_room` leaves for the position errors' jumps, in
+/// the same relative measure for `eps_v` and the `q̈_a` box. At `t_p` the
+/// next plan starts from the float value, so the gap there bounds the exact
+/// chain's jump at a switch; the jump it makes in `V`, summed over switches
+/// one `t_p` apart with the decay `(H6)` gives, must stay within half of the
+/// room for `V`. `t_f` of 2 s (the default), 1.5 and 3 s (not powers of
 /// two, so `s` is rounded). Then, for `t_f = 2` where `s` is exact, the true
-/// gaps in exact dyadic arithmetic and what they do to the decrease
-/// condition the controller checks at the float plan's signals: with the
+/// gaps in exact dyadic arithmetic and what they would do to the decrease
+/// condition if it were checked at the float plan's signals: with the
 /// switch jumps, `V` must stay within a tenth of that room.
 #[test]
 fn trajectory_float_plan_stays_within_the_room_eps_leaves_of_the_exact_plan() {
     use waitr::interval::Interval;
     let model = waitr::model::builtin();
     let tb = waitr::control::TrackingBounds::certified(&model).unwrap();
-    let room = |bound: f64| 4.4e-10 * bound / 10.0;
+    let (v_room, q_room) = tb.switch_room();
+    let relative = q_room * tb.gains.k_r / tb.eps;
+    let room = |bound: f64| relative * bound / 10.0;
     let (room_q, room_qd, room_qdd) = (room(tb.eps_p), room(tb.eps_v), room(tb.gains.k_r * tb.eps_v));
     let tally = Tally::new("float_plan_gap");
     let mut r = rng(31);
@@ -242,7 +246,6 @@ fn trajectory_float_plan_stays_within_the_room_eps_leaves_of_the_exact_plan() {
     // A jump δ of r moves V = ½ rᵀ M r by at most σ_M (ε δ + δ²/2).
     let v_jump = tb.sigma_max * (tb.eps * worst_jump + 0.5 * worst_jump * worst_jump);
     let accumulated = v_jump / (1.0 - (-tb.gains.alpha * PlanSettings::for_joints(7).t_p).exp());
-    let v_room = tb.gains.v_m * (0.99e-9 - 1.001e-10);
     eprintln!(
         "float plan against the exact plan: at most {:.1e} rad, {:.1e} rad/s, {:.1e} rad/s² (a tenth of the room: {room_q:.1e}, {room_qd:.1e}, {room_qdd:.1e}); V moved by at most {v_jump:.1e} per switch, {accumulated:.1e} over a chain, of {v_room:.1e} allowed",
         worst[0], worst[1], worst[2]

@@ -871,7 +871,7 @@ fn verify_mean_value_bounds_tighter_and_sound() {
 #[test]
 fn verify_mean_value_proves_more() {
     // A planner certificate of `waitr experiment` (waitr-sl, trial 0,
-    // iteration 0; tests/data/verify_moving_certificate.jsonl) that the
+    // iteration 1; tests/data/verify_moving_certificate.jsonl) that the
     // previous verifier (plain interval evaluation, time split three times
     // first; the former defaults) leaves Unknown (slip) within the same cell
     // budget, and that the mean-value form proves; neither refutes it.
@@ -988,7 +988,7 @@ fn verify_error_ball_bounds_sound_and_tighter() {
 
 #[test]
 fn verify_error_balls_prove_a_fast_certificate() {
-    // An experiment certificate (waitr-sl, trial 0, iteration 14;
+    // An experiment certificate (waitr-sl, trial 0, iteration 8;
     // tests/data/verify_fast_certificate.jsonl) whose slip claim the box-only
     // bounds leave Unknown (own bound > 0) and that the ball-aware bounds
     // prove; neither refutes it, and the proved bound covers the samples.

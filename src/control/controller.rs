@@ -6,10 +6,12 @@
 //! `h = V_M − V̂`, `λ = max(0, −α h/‖r‖ + ‖ρ‖)`, `u = τ_nom + λ r/‖r‖`.
 //!
 //! The law runs in floats. A checked call also proves, in interval
-//! arithmetic at the exact error signals of its float arguments, what the
-//! tracking guarantee needs of that float evaluation: `τ_nom` within its
-//! rounding allowance, the Lyapunov decrease condition, and the robust
-//! input within its bound (premises (H5)–(H7), `proofs/control_tracking.md`).
+//! arithmetic at the exact error signals, what the tracking guarantee needs
+//! of that float evaluation: `τ_nom` within its rounding allowance, the
+//! Lyapunov decrease condition, and the robust input within its bound
+//! (premises (H5)–(H7), `proofs/control_tracking.md`). The exact signals are
+//! those of the exact plan, given as enclosures ([`RobustController::control_against`]),
+//! or the float arguments themselves ([`RobustController::control`]).
 
 use super::mismatch::{MismatchBound, ROUNDING_ALLOWANCE};
 use super::tracking::TrackingBounds;
@@ -18,6 +20,7 @@ use crate::interval::round::{add_up, mul_up, sqrt_up};
 use crate::interval::Interval;
 use crate::model::{BodyParams, Model};
 use crate::spatial::{Float, Intervals};
+use crate::trajectory::PlanEnclosure;
 
 /// One evaluation of the control law.
 #[derive(Clone, Debug)]
@@ -66,8 +69,30 @@ impl<'a> RobustController<'a> {
 
     /// As [`RobustController::control`]; `check_rounding = false` skips the
     /// checks (`rounding_ok` and `decrease_ok` are then `true`), e.g. at the
-    /// inner stages of an integrator whose steps are checked.
+    /// inner stages of an integrator whose steps are checked. A checked call
+    /// takes the float desired signals as the exact ones; where they are the
+    /// float evaluation of a plan, use [`RobustController::control_against`].
     pub fn control_with(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], check_rounding: bool) -> ControlOutput {
+        if check_rounding {
+            let exact = PlanEnclosure::points(q_des, qd_des, qdd_des);
+            self.control_impl(q, qd, q_des, qd_des, qdd_des, Some(&exact))
+        } else {
+            self.control_impl(q, qd, q_des, qd_des, qdd_des, None)
+        }
+    }
+
+    /// A checked call whose law is evaluated at the float desired signals
+    /// `q_des`, `qd_des`, `qdd_des` and whose premises (H5)–(H7) are proved
+    /// for the exact desired signals `exact` encloses (the exact chain of
+    /// plans the reachable sets enclose, `proofs/control_tracking.md`): `ρ`
+    /// and the rounding check over the `q̇_a`, `q̈_a` of every signal in
+    /// `exact`, the decrease condition over every such `r`.
+    pub fn control_against(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], exact: &PlanEnclosure) -> ControlOutput {
+        self.control_impl(q, qd, q_des, qd_des, qdd_des, Some(exact))
+    }
+
+    fn control_impl(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], exact: Option<&PlanEnclosure>) -> ControlOutput {
+        let check_rounding = exact.is_some();
         let n = self.model.dof();
         let kr = self.bounds.gains.k_r;
         let e: Vec<f64> = (0..n).map(|j| q_des[j] - q[j]).collect();
@@ -78,11 +103,19 @@ impl<'a> RobustController<'a> {
         let input = RneaInput { q, qd, qd_aux: Some(&qd_a), qdd: &qdd_a, gravity: true };
         let tau_nom = rnea(&Float, self.model, &self.nominal, &input).tau;
         let pt = |v: &[f64]| -> Vec<Interval> { v.iter().map(|&x| Interval::point(x)).collect() };
-        // ρ is taken at enclosures of the exact q̇_a, q̈_a of these floats, so
+        // ρ is taken at enclosures of the exact q̇_a, q̈_a (of the exact
+        // desired signals on a checked call, of these floats otherwise), so
         // it bounds the mismatch the error equation has, not the one at
         // their rounded values.
-        let exact_aux = |des: &[f64], rate_des: &[f64], rate: &[f64]| -> Vec<Interval> { (0..n).map(|j| Interval::point(rate_des[j]) + Interval::point(kr) * (Interval::point(des[j]) - Interval::point(rate[j]))).collect() };
-        let (iq, iqd, iqa, iqdd) = (pt(q), pt(qd), exact_aux(q_des, qd_des, q), exact_aux(qd_des, qdd_des, qd));
+        let exact_aux = |des: &[Interval], rate_des: &[Interval], rate: &[f64]| -> Vec<Interval> { (0..n).map(|j| rate_des[j] + Interval::point(kr) * (des[j] - Interval::point(rate[j]))).collect() };
+        let (iqa, iqdd) = match exact {
+            Some(x) => (exact_aux(&x.q, &x.qd, q), exact_aux(&x.qd, &x.qdd, qd)),
+            None => {
+                let (dq, dqd, dqdd) = (pt(q_des), pt(qd_des), pt(qdd_des));
+                (exact_aux(&dq, &dqd, q), exact_aux(&dqd, &dqdd, qd))
+            }
+        };
+        let (iq, iqd) = (pt(q), pt(qd));
         // ρ and, for the rounding check, the exact nominal torque's interval
         // RNEA: the same state, so one forward kinematics serves both.
         let (rho, exact_nom) = self.mismatch.rho_and_also(&iq, &iqd, &iqa, &iqdd, check_rounding.then_some((self.model, self.nominal_iv.as_slice())));
@@ -100,20 +133,21 @@ impl<'a> RobustController<'a> {
                 u[j] += lambda * r[j] / r_norm;
             }
         }
-        let decrease_ok = !check_rounding || (self.decrease_condition_holds(q, qd, q_des, qd_des, rho_norm, &u, &tau_nom, self.bounds.checked_level()) && self.robust_input_within(&u, &tau_nom, rho_norm));
+        let decrease_ok = exact.is_none_or(|x| self.decrease_condition_holds(q, qd, x, rho_norm, &u, &tau_nom, self.bounds.checked_level()) && self.robust_input_within(&u, &tau_nom, rho_norm));
         ControlOutput { u, tau_nom, rho, rho_norm, lambda, r, rounding_ok, decrease_ok }
     }
 
     /// The run-time check (H6) of `proofs/control_tracking.md`: for every
-    /// `r` in an interval enclosure of the exact `ė + K_r e` of these floats,
+    /// `r = ė + K_r e` with `e = q_d − q` and the desired `q_d`, `q̇_d` in
+    /// `desired` (`exact`'s enclosures; `qdd` is not used),
     /// `‖r‖ ρ̄ − rᵀ v ≤ α (level − ½ σ_M ‖r‖²)`, where `v = u − τ_nom` is the
     /// applied robust input, exactly. With `ρ̄ ≥ ‖w‖` it gives
     /// `V̇ ≤ α (level − V)` whatever rounding the law's evaluation made.
     #[allow(clippy::too_many_arguments)]
-    pub fn decrease_condition_holds(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], rho_norm: f64, u: &[f64], tau_nom: &[f64], level: f64) -> bool {
+    pub fn decrease_condition_holds(&self, q: &[f64], qd: &[f64], desired: &PlanEnclosure, rho_norm: f64, u: &[f64], tau_nom: &[f64], level: f64) -> bool {
         let p = Interval::point;
         let (g, n) = (self.bounds.gains, self.model.dof());
-        let r: Vec<Interval> = (0..n).map(|j| (p(qd_des[j]) - p(qd[j])) + p(g.k_r) * (p(q_des[j]) - p(q[j]))).collect();
+        let r: Vec<Interval> = (0..n).map(|j| (desired.qd[j] - p(qd[j])) + p(g.k_r) * (desired.q[j] - p(q[j]))).collect();
         let norm2 = r.iter().fold(Interval::ZERO, |acc, x| acc + x.sqr());
         let Ok(norm) = norm2.sqrt() else { return false };
         let dot = (0..n).fold(Interval::ZERO, |acc, j| acc + r[j] * (p(u[j]) - p(tau_nom[j])));

@@ -5,7 +5,7 @@
 //! `proofs/control_acceleration_bound.md`.
 
 use crate::error::{Error, Result};
-use crate::interval::round::{add_up, div_up, mul_down, mul_up, sqrt_up};
+use crate::interval::round::{add_up, div_down, div_up, mul_down, mul_up, sqrt_down, sqrt_up, sub_down, sub_up};
 
 /// Gains of the robust passivity-based controller.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -26,7 +26,11 @@ impl Default for Gains {
 
 /// Relative inflation of `V_M` in `eps`: the margin for the floating-point
 /// evaluation of the control law and of the plan (`proofs/control_tracking.md`).
-pub const LEVEL_INFLATION: f64 = 1e-9;
+/// A tenth of it is the slack of the controller's checked decrease condition,
+/// which must cover the width of the exact plan's enclosure at a point time
+/// (up to about `10⁻¹¹` in `V`); the rest is room for the exact chain's jumps
+/// at plan switches.
+pub const LEVEL_INFLATION: f64 = 1e-6;
 
 /// `ε`, `ε_p`, `ε_v` and the constants they rest on.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -40,8 +44,9 @@ pub struct TrackingBounds {
     pub eps_p: f64,
     /// `ε_v ≥ 2ε`: bound on every `|ė_j|`.
     pub eps_v: f64,
-    /// `α ε (σ_M − σ_m) / 2`: what the robust term may add beyond `‖ρ‖`
-    /// (the controller's `V` estimate can exceed `V_M` by at most this much).
+    /// `α (ε (σ_M − σ_m) / 2 + (V_ε − V_M) / r_min)`, `r_min = √(2 V_M / σ_M)`:
+    /// what the robust term may add beyond `‖ρ‖` while `V ≤ V_ε`
+    /// ([`TrackingBounds::level_bound`]).
     pub robust_extra: f64,
 }
 
@@ -63,11 +68,16 @@ impl TrackingBounds {
         // run-time check proves (the law evaluated in floating point), the
         // rest is room for the float evaluation of the plan it tracks and
         // for the robust input's bound.
-        let eps = sqrt_up(div_up(mul_up(2.0, mul_up(gains.v_m, 1.0 + LEVEL_INFLATION)), sigma_m));
+        let level = mul_up(gains.v_m, 1.0 + LEVEL_INFLATION);
+        let eps = sqrt_up(div_up(mul_up(2.0, level), sigma_m));
         let eps_p = div_up(eps, gains.k_r);
         let eps_v = mul_up(2.0, eps);
         let spread = (sigma_max - sigma_m).next_up();
-        let robust_extra = mul_up(mul_up(gains.alpha, eps), mul_up(0.5, spread));
+        // Above V_M the law's V estimate exceeds V_M by at most
+        // (V̂ − V) + (V − V_M), and it does so only where ‖r‖ > r_min.
+        let r_min = sqrt_down(div_down(mul_down(2.0, gains.v_m), sigma_max));
+        let above = div_up(sub_up(level, gains.v_m), r_min);
+        let robust_extra = mul_up(gains.alpha, add_up(mul_up(eps, mul_up(0.5, spread)), above));
         Ok(TrackingBounds { gains, sigma_m, sigma_max, eps, eps_p, eps_v, robust_extra })
     }
 
@@ -81,6 +91,39 @@ impl TrackingBounds {
         let (eig, _) = crate::dynamics::eigen_bounds_cached(model, None, &crate::dynamics::EigenBoundOptions::default())?;
         eig.require_positive(&model.source)?;
         Self::new(Gains::default(), eig.sigma_m, eig.sigma_max)
+    }
+
+    /// `V_ε = V_M (1 + LEVEL_INFLATION)`, rounded up: the level `eps` is
+    /// computed from. `V` of the exact chain of plans stays below it: below
+    /// [`TrackingBounds::checked_level`] between switches, plus the jumps at
+    /// switches ([`TrackingBounds::level_after_switch`]).
+    pub fn level_bound(&self) -> f64 {
+        mul_up(self.gains.v_m, 1.0 + LEVEL_INFLATION)
+    }
+
+    /// An upper bound of `V − V_L` (`V_L` the checked level) just after a
+    /// plan switch at which the exact desired `q_d`, `q̇_d` jump by at most
+    /// `dq`, `dqd` (2-norms), given `excess ≥ V − V_L` just before:
+    /// `√V⁺ ≤ √V⁻ + √(σ_M/2) ‖δ_r‖` with `δ_r = δ_q̇ + K_r δ_q`, since
+    /// `√(2V) = ‖r‖_M` is a norm and `M ⪯ σ_M I`. The decrease condition
+    /// then pulls `V` back toward `V_L`; the bound ignores that decay.
+    pub fn level_after_switch(&self, excess: f64, dq: f64, dqd: f64) -> f64 {
+        let v_l = self.checked_level();
+        let dr = add_up(dqd, mul_up(self.gains.k_r, dq));
+        let root = add_up(sqrt_up(add_up(v_l, excess)), mul_up(sqrt_up(mul_up(0.5, self.sigma_max)), dr));
+        sub_up(mul_up(root, root), v_l).max(0.0)
+    }
+
+    /// The room the exact chain's jumps at plan switches may use, as
+    /// `(V room, position room)`: `V` may rise by half of `V_ε − V_L` above
+    /// `V_L`, to `V_½`, and the position errors' jumps may add up to
+    /// `(eps − √(2 V_½/σ_m)) / K_r` on each joint. Within both, `|e_j| ≤ eps_p`
+    /// and `|ė_j| ≤ eps_v` still hold (`proofs/control_tracking.md`).
+    pub fn switch_room(&self) -> (f64, f64) {
+        let v_l = self.checked_level();
+        let v_room = mul_down(0.5, sub_down(self.level_bound(), v_l)).max(0.0);
+        let eps_half = sqrt_up(div_up(mul_up(2.0, add_up(v_l, v_room)), self.sigma_m));
+        (v_room, div_down(sub_down(self.eps, eps_half), self.gains.k_r).max(0.0))
     }
 
     /// The level `V_M (1 + LEVEL_INFLATION/10)`, rounded down, below which

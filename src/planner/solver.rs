@@ -42,8 +42,13 @@ pub struct OpenSolver {
 }
 
 impl Default for OpenSolver {
+    /// Measured on the experiment's worlds (`reports/bench/planner.md`,
+    /// 2026-12-24): against a tolerance of `10⁻⁵` and an initial penalty of
+    /// 10, these take a fifth of the solver iterations where the
+    /// straight-line waypoint is out of reach, for the same goals. A
+    /// proposal is only a candidate: `certify` decides.
     fn default() -> Self {
-        OpenSolver { tolerance: 1e-5, max_outer_iterations: 12, max_inner_iterations: 300, initial_penalty: 10.0, lbfgs_memory: 8 }
+        OpenSolver { tolerance: 1e-4, max_outer_iterations: 12, max_inner_iterations: 300, initial_penalty: 100.0, lbfgs_memory: 8 }
     }
 }
 

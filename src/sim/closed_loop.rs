@@ -9,7 +9,10 @@ use crate::dynamics::forward_dynamics;
 use crate::error::Result;
 use crate::model::BodyParams;
 use crate::spatial::Float;
-use crate::trajectory::Plan;
+use crate::control::TrackingBounds;
+use crate::interval::round::{add_up, mul_up, sqrt_up};
+use crate::interval::Interval;
+use crate::trajectory::{ExactPlan, Plan, PlanEnclosure};
 
 /// One integration step's record.
 #[derive(Clone, Debug)]
@@ -32,6 +35,65 @@ pub struct StepRecord {
 pub fn chain_desired(plans: &[Plan], t_p: f64, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let i = ((t / t_p).floor() as usize).min(plans.len() - 1);
     plans[i].eval(t - i as f64 * t_p)
+}
+
+/// The exact chain of plans the simulated controller tracks: per plan, the
+/// exact polynomial (which the reachable sets enclose), started at the
+/// previous plan's float `Plan::eval(t_p)`, so it jumps by a few ulps at each
+/// switch. The simulator checks the controller's premises against
+/// enclosures of it ([`ExactChain::at`]) and bounds what its jumps add to
+/// `V` above the checked level (`proofs/control_tracking.md`, "The float
+/// plan").
+#[derive(Clone, Debug, Default)]
+pub struct ExactChain {
+    /// Upper bound of `V − V_L` from the jumps so far (decay ignored).
+    pub excess: f64,
+    /// Upper bound of the jumps of every position error so far, summed
+    /// (`Σ ‖δ_q‖_∞`, decay ignored).
+    pub position_jumps: f64,
+    /// Largest jump seen, `max ‖δ_q̇‖ + K_r ‖δ_q‖` (for reports and tests).
+    pub worst_jump: f64,
+    /// Number of switches bounded.
+    pub switches: usize,
+}
+
+impl ExactChain {
+    /// Enclosures of `plan`'s exact desired signals at the plan-local time
+    /// `from + steps · dt`, the sum and product taken exactly (enclosed).
+    pub fn at(plan: &ExactPlan, from: f64, steps: usize, dt: f64) -> PlanEnclosure {
+        plan.at(Self::local_time(from, steps, dt))
+    }
+
+    /// An enclosure of the exact time `from + steps · dt`.
+    pub fn local_time(from: f64, steps: usize, dt: f64) -> Interval {
+        Interval::point(from) + Interval::point(steps as f64) * Interval::point(dt)
+    }
+
+    /// A switch from `before` (at its plan-local time `end`) to `after` (at
+    /// `start`): bounds the exact chain's jump there and what it adds to `V`.
+    ///
+    /// # Errors
+    /// `Domain` if the accumulated bound leaves the room between the checked
+    /// level and the level `eps` rests on.
+    pub fn switch(&mut self, bounds: &TrackingBounds, before: &ExactPlan, end: Interval, after: &ExactPlan, start: Interval) -> Result<()> {
+        let (b, a) = (before.at(end), after.at(start));
+        let norm = |x: &[Interval], y: &[Interval]| sqrt_up(x.iter().zip(y).fold(0.0, |acc, (&u, &v)| add_up(acc, (u - v).mag().powi(2).next_up())));
+        let (dq, dqd) = (norm(&a.q, &b.q), norm(&a.qd, &b.qd));
+        let dq_max = a.q.iter().zip(&b.q).map(|(&u, &v)| (u - v).mag()).fold(0.0, f64::max);
+        self.worst_jump = self.worst_jump.max(add_up(dqd, mul_up(bounds.gains.k_r, dq)));
+        self.excess = bounds.level_after_switch(self.excess, dq, dqd);
+        self.position_jumps = add_up(self.position_jumps, dq_max);
+        self.switches += 1;
+        let (v_room, q_room) = bounds.switch_room();
+        if self.excess <= v_room && self.position_jumps <= q_room {
+            Ok(())
+        } else {
+            Err(crate::Error::domain(format!(
+                "switch {}: the exact chain's jumps may lift V by {:.3e} above the checked level (room {v_room:.3e}) and the position errors by {:.3e} (room {q_room:.3e})",
+                self.switches, self.excess, self.position_jumps
+            )))
+        }
+    }
 }
 
 /// The explicit Runge–Kutta method of a simulation step. Both evaluate the
@@ -76,18 +138,21 @@ impl Integrator {
 
 /// One step of the closed loop by `method` from `(q, q̇)` at time `t`, with
 /// the controller evaluated at every stage (continuous feedback) and its
-/// rounding premise checked at the step's start. Returns the record of the
-/// step's start state and advances `q`, `q̇` in place.
+/// premises checked at the step's start, for the exact desired signals
+/// `exact_start` encloses at `t` (`None`: the float `desired(t)` are exact).
+/// Returns the record of the step's start state and advances `q`, `q̇` in
+/// place.
 ///
 /// # Errors
-/// `Domain` if the mass matrix is not positive definite at some stage, or the
-/// float nominal torque leaves its rounding allowance.
+/// `Domain` if the mass matrix is not positive definite at some stage, or a
+/// checked premise of the controller fails at the step's start.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_step(
     method: Integrator,
     ctrl: &RobustController<'_>,
     true_params: &[BodyParams<Float>],
     desired: &dyn Fn(f64) -> (Vec<f64>, Vec<f64>, Vec<f64>),
+    exact_start: Option<&PlanEnclosure>,
     t: f64,
     dt: f64,
     q: &mut [f64],
@@ -97,7 +162,10 @@ pub fn integrate_step(
     let n = model.dof();
     let deriv = |t: f64, q: &[f64], qd: &[f64], check: bool| -> Result<(Vec<f64>, crate::control::ControlOutput)> {
         let (qs, qds, qdds) = desired(t);
-        let c = ctrl.control_with(q, qd, &qs, &qds, &qdds, check);
+        let c = match (check, exact_start) {
+            (true, Some(x)) => ctrl.control_against(q, qd, &qs, &qds, &qdds, x),
+            _ => ctrl.control_with(q, qd, &qs, &qds, &qdds, check),
+        };
         if !c.rounding_ok {
             return Err(crate::Error::domain(format!("t = {t}: float nominal torque outside its rounding allowance")));
         }
@@ -146,13 +214,26 @@ pub fn simulate_chain(
     dt: f64,
     mut observe: impl FnMut(&StepRecord),
 ) -> Result<()> {
-    let t_end = t_p * (plans.len() - 1) as f64 + plans.last().expect("at least one plan").t_f;
-    let (mut q, mut qd, _) = chain_desired(plans, t_p, 0.0);
-    let desired = |t: f64| chain_desired(plans, t_p, t);
-    let steps = (t_end / dt).round() as usize;
-    for s in 0..steps {
-        let rec = integrate_step(Integrator::Rk4, ctrl, true_params, &desired, s as f64 * dt, dt, &mut q, &mut qd)?;
-        observe(&rec);
+    let mut chain = ExactChain::default();
+    let (mut q, mut qd, _) = plans[0].eval(0.0);
+    let mut global = 0usize;
+    let mut left: Option<(ExactPlan, Interval)> = None;
+    for (i, plan) in plans.iter().enumerate() {
+        // Plan i is tracked for t_p (the last one to its end) from local time 0.
+        let span = if i + 1 < plans.len() { t_p } else { plan.t_f };
+        let steps = (span / dt).round() as usize;
+        let exact_plan = ExactPlan::new(plan);
+        if let Some((prev, end)) = &left {
+            chain.switch(&ctrl.bounds, prev, *end, &exact_plan, Interval::ZERO)?;
+        }
+        let desired = |t: f64| plan.eval(t);
+        for s in 0..steps {
+            let exact = ExactChain::at(&exact_plan, 0.0, s, dt);
+            let rec = integrate_step(Integrator::Rk4, ctrl, true_params, &desired, Some(&exact), s as f64 * dt, dt, &mut q, &mut qd)?;
+            observe(&StepRecord { t: global as f64 * dt, ..rec });
+            global += 1;
+        }
+        left = Some((exact_plan, ExactChain::local_time(0.0, steps, dt)));
     }
     Ok(())
 }

@@ -4,12 +4,13 @@
 //! The integration step and the convergence test are in
 //! `tests/simulator.rs` (`simulator_integrators_converge_far_below_the_tracking_bound`).
 
-use super::closed_loop::{integrate_step, Integrator, StepRecord};
+use super::closed_loop::{integrate_step, ExactChain, Integrator, StepRecord};
 use crate::control::RobustController;
+use crate::interval::Interval;
 use crate::model::BodyParams;
 use crate::planner::Executor;
 use crate::spatial::Float;
-use crate::trajectory::Plan;
+use crate::trajectory::{ExactPlan, Plan};
 
 /// A check of one simulated step: `Some(kind)` is a violation.
 pub type Monitor<'m> = Box<dyn FnMut(&StepRecord) -> Option<String> + 'm>;
@@ -34,13 +35,17 @@ pub struct Simulator<'a, 'm> {
     pub worst_tracking_ratio: f64,
     /// Wall-clock time spent simulating (s), over every `execute`.
     pub wall_time: f64,
+    /// The exact chain of the plans executed so far, and its jumps' bound.
+    pub chain: ExactChain,
+    /// The plan last executed and the plan-local time it was left at.
+    last: Option<(ExactPlan, Interval)>,
 }
 
 impl<'a, 'm> Simulator<'a, 'm> {
     /// Starts at rest at `q0` (on the first plan's desired state).
     pub fn new(ctrl: RobustController<'a>, params: Vec<BodyParams<Float>>, q0: Vec<f64>, dt: f64, monitor: Monitor<'m>) -> Self {
         let n = q0.len();
-        Simulator { ctrl, params, dt, integrator: Integrator::default(), q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0, wall_time: 0.0 }
+        Simulator { ctrl, params, dt, integrator: Integrator::default(), q: q0, qd: vec![0.0; n], t: 0.0, monitor, record: false, records: Vec::new(), worst_tracking_ratio: 0.0, wall_time: 0.0, chain: ExactChain::default(), last: None }
     }
 }
 
@@ -58,9 +63,19 @@ impl Simulator<'_, '_> {
         let steps = ((to - from) / self.dt).round() as usize;
         let desired = |t: f64| plan.eval(t);
         let eps_p = self.ctrl.bounds.eps_p;
+        // Every segment after the first is a switch of the exact chain, even
+        // a continuation of the same plan: its local times restart at the
+        // float `from`, not at the exact time the last segment reached.
+        let exact_plan = ExactPlan::new(plan);
+        if let Some((prev, end)) = self.last.take() {
+            if let Err(e) = self.chain.switch(&self.ctrl.bounds, &prev, end, &exact_plan, Interval::point(from)) {
+                return Err((format!("simulation: {}", e.message()), self.t));
+            }
+        }
         for s in 0..steps {
             let local = from + s as f64 * self.dt;
-            let rec = match integrate_step(self.integrator, &self.ctrl, &self.params, &desired, local, self.dt, &mut self.q, &mut self.qd) {
+            let exact = ExactChain::at(&exact_plan, from, s, self.dt);
+            let rec = match integrate_step(self.integrator, &self.ctrl, &self.params, &desired, Some(&exact), local, self.dt, &mut self.q, &mut self.qd) {
                 Ok(r) => r,
                 Err(e) => return Err((format!("simulation: {}", e.message()), self.t)),
             };
@@ -75,6 +90,7 @@ impl Simulator<'_, '_> {
             }
             self.t += self.dt;
         }
+        self.last = Some((exact_plan, ExactChain::local_time(from, steps, self.dt)));
         Ok(())
     }
 }

@@ -23,6 +23,14 @@ pub struct PlanEnclosure {
     pub qdd: Vec<Interval>,
 }
 
+impl PlanEnclosure {
+    /// The degenerate enclosure of given desired signals.
+    pub fn points(q: &[f64], qd: &[f64], qdd: &[f64]) -> Self {
+        let pt = |v: &[f64]| v.iter().map(|&x| Interval::point(x)).collect();
+        PlanEnclosure { q: pt(q), qd: pt(qd), qdd: pt(qdd) }
+    }
+}
+
 fn horner(c: &[Interval], s: Interval) -> Interval {
     c.iter().rev().fold(Interval::ZERO, |acc, &x| acc * s + x)
 }
@@ -80,4 +88,54 @@ pub fn enclose_plan_interval(plan: &Plan, s_range: Interval) -> PlanEnclosure {
         out.qdd.push(range(&ddp, &dddp, s_range) / tf2);
     }
     out
+}
+
+/// A plan's polynomials with interval coefficients, formed once, to enclose
+/// its exact desired motion at many single times (the simulator's step
+/// starts): Horner's scheme over the enclosed `s`, which contains the exact
+/// value at every `s` of the interval (every operation rounds outward). On a
+/// thin `s` the mean-value form of [`enclose_plan_interval`] adds nothing.
+#[derive(Clone, Debug)]
+pub struct ExactPlan {
+    p: Vec<[Interval; 6]>,
+    dp: Vec<[Interval; 5]>,
+    ddp: Vec<[Interval; 4]>,
+    tf: Interval,
+    tf2: Interval,
+}
+
+impl ExactPlan {
+    pub fn new(plan: &Plan) -> Self {
+        let (mut p, mut dp, mut ddp) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..plan.dof() {
+            let c = coefficients(plan, j);
+            let d = derivative(&c);
+            let dd = derivative(&d);
+            p.push(std::array::from_fn(|m| c[m]));
+            dp.push(std::array::from_fn(|m| d[m]));
+            ddp.push(std::array::from_fn(|m| dd[m]));
+        }
+        let tf = Interval::point(plan.t_f);
+        ExactPlan { p, dp, ddp, tf, tf2: tf * tf }
+    }
+
+    /// Enclosures of the exact desired motion at every time of
+    /// `t ∩ [0, ∞)` (plan-local times are never negative; an enclosure
+    /// computed outward may reach below 0): `s = t / t_f` enclosed and
+    /// clamped to `[0, 1]`, since after `t_f` the plan rests at its end
+    /// (where its exact velocity and acceleration are zero, as at `s = 1`).
+    ///
+    /// # Panics
+    /// If `t` lies wholly below `0` or is unbounded.
+    #[track_caller]
+    pub fn at(&self, t: Interval) -> PlanEnclosure {
+        assert!(t.hi() >= 0.0 && t.is_bounded(), "ExactPlan::at: t = {t} must be a bounded time >= 0");
+        let s = t / self.tf;
+        let s = Interval::new(s.lo().clamp(0.0, 1.0), s.hi().clamp(0.0, 1.0)).expect("ordered ends");
+        PlanEnclosure {
+            q: self.p.iter().map(|c| horner(c, s)).collect(),
+            qd: self.dp.iter().map(|c| horner(c, s) / self.tf).collect(),
+            qdd: self.ddp.iter().map(|c| horner(c, s) / self.tf2).collect(),
+        }
+    }
 }
