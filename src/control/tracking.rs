@@ -65,9 +65,9 @@ impl TrackingBounds {
         // ε = sqrt(2 V_M / σ_m), each step rounded up; dividing by a lower
         // bound of σ_m only increases it. V_M is inflated by
         // LEVEL_INFLATION: a tenth of it is the level the controller's
-        // run-time check proves (the law evaluated in floating point), the
-        // rest is room for the float evaluation of the plan it tracks and
-        // for the robust input's bound.
+        // run-time check proves (the law evaluated in floating point, its
+        // premises taken over enclosures of the exact plan), the rest is
+        // room for the exact chain's jumps at plan switches (switch_room).
         let level = mul_up(gains.v_m, 1.0 + LEVEL_INFLATION);
         let eps = sqrt_up(div_up(mul_up(2.0, level), sigma_m));
         let eps_p = div_up(eps, gains.k_r);
