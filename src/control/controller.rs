@@ -108,13 +108,15 @@ impl<'a> RobustController<'a> {
         // it bounds the mismatch the error equation has, not the one at
         // their rounded values.
         let exact_aux = |des: &[Interval], rate_des: &[Interval], rate: &[f64]| -> Vec<Interval> { (0..n).map(|j| rate_des[j] + Interval::point(kr) * (des[j] - Interval::point(rate[j]))).collect() };
-        let (iqa, iqdd) = match exact {
-            Some(x) => (exact_aux(&x.q, &x.qd, q), exact_aux(&x.qd, &x.qdd, qd)),
+        let points;
+        let desired = match exact {
+            Some(x) => x,
             None => {
-                let (dq, dqd, dqdd) = (pt(q_des), pt(qd_des), pt(qdd_des));
-                (exact_aux(&dq, &dqd, q), exact_aux(&dqd, &dqdd, qd))
+                points = PlanEnclosure::points(q_des, qd_des, qdd_des);
+                &points
             }
         };
+        let (iqa, iqdd) = (exact_aux(&desired.q, &desired.qd, q), exact_aux(&desired.qd, &desired.qdd, qd));
         let (iq, iqd) = (pt(q), pt(qd));
         // ρ and, for the rounding check, the exact nominal torque's interval
         // RNEA: the same state, so one forward kinematics serves both.

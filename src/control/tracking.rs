@@ -32,6 +32,12 @@ impl Default for Gains {
 /// at plan switches.
 pub const LEVEL_INFLATION: f64 = 1e-6;
 
+/// `V_ε = V_M (1 + LEVEL_INFLATION)`, rounded up: one expression for `eps`
+/// and [`TrackingBounds::level_bound`].
+fn inflated_level(v_m: f64) -> f64 {
+    mul_up(v_m, 1.0 + LEVEL_INFLATION)
+}
+
 /// `ε`, `ε_p`, `ε_v` and the constants they rest on.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrackingBounds {
@@ -68,7 +74,7 @@ impl TrackingBounds {
         // run-time check proves (the law evaluated in floating point, its
         // premises taken over enclosures of the exact plan), the rest is
         // room for the exact chain's jumps at plan switches (switch_room).
-        let level = mul_up(gains.v_m, 1.0 + LEVEL_INFLATION);
+        let level = inflated_level(gains.v_m);
         let eps = sqrt_up(div_up(mul_up(2.0, level), sigma_m));
         let eps_p = div_up(eps, gains.k_r);
         let eps_v = mul_up(2.0, eps);
@@ -98,7 +104,7 @@ impl TrackingBounds {
     /// [`TrackingBounds::checked_level`] between switches, plus the jumps at
     /// switches ([`TrackingBounds::level_after_switch`]).
     pub fn level_bound(&self) -> f64 {
-        mul_up(self.gains.v_m, 1.0 + LEVEL_INFLATION)
+        inflated_level(self.gains.v_m)
     }
 
     /// An upper bound of `V − V_L` (`V_L` the checked level) just after a
