@@ -763,6 +763,45 @@ fn pz_from_interval_contains_the_box() {
     tally.finish(MIN);
 }
 
+/// `from_interval_poly2` holds `Σ c_ab x^a y^b` for coefficients anywhere in
+/// their intervals (ends and interior, some point intervals) at sampled
+/// points, in exact arithmetic, with the indeterminates in either order.
+#[test]
+fn pz_from_interval_poly2_contains_every_choice_of_coefficients() {
+    let tally = Tally::new("pz_from_interval_poly2");
+    run_cases((MIN / POINTS) as u32 + 8, |r| {
+        let coeffs: [[Interval; 2]; 4] = std::array::from_fn(|_| {
+            std::array::from_fn(|_| {
+                let (a, b) = (wild(r), wild(r));
+                if rand::Rng::gen_range(r, 0..4) == 0 { Interval::point(a) } else { Interval::new(a.min(b), a.max(b)).unwrap() }
+            })
+        });
+        let (x, y) = if rand::Rng::gen_bool(r, 0.5) { (IndetId::time(3), IndetId::k(2)) } else { (IndetId::k(2), IndetId::time(3)) };
+        let p = Pz::<1>::from_interval_poly2(x, y, &coeffs).map_err(|e| e.to_string())?;
+        for _ in 0..POINTS {
+            let pick = |r: &mut rand_chacha::ChaCha8Rng, iv: Interval| {
+                let t: f64 = rand::Rng::gen_range(r, 0.0..=1.0);
+                Dy::from_f64(match rand::Rng::gen_range(r, 0..3) { 0 => iv.lo(), 1 => iv.hi(), _ => (iv.lo() + t * (iv.hi() - iv.lo())).clamp(iv.lo(), iv.hi()) })
+            };
+            let (xv, yv): (f64, f64) = (rand::Rng::gen_range(r, -1.0..=1.0), rand::Rng::gen_range(r, -1.0..=1.0));
+            let mut value = Dy::zero();
+            for (a, row) in coeffs.iter().enumerate() {
+                for (b, iv) in row.iter().enumerate() {
+                    value = value.add(&pick(r, *iv).mul(&Dy::from_f64(xv).powi(a as u32)).mul(&Dy::from_f64(yv).powi(b as u32)));
+                }
+            }
+            let at: HashMap<IndetId, f64> = [(x, xv), (y, yv)].into_iter().collect();
+            if !tally.check(contains_at(&p, &at, &[value])) {
+                return Err(format!("from_interval_poly2 escape: {coeffs:?} at ({xv}, {yv})"));
+            }
+        }
+        Ok(())
+    });
+    tally.finish(MIN);
+    assert!(Pz::<1>::from_interval_poly2(IndetId::k(0), IndetId::k(0), &[[Interval::ONE]]).is_err());
+    assert!(Pz::<1>::from_interval_poly2(IndetId::k(0), IndetId::k(1), &[[Interval::ENTIRE]]).is_err());
+}
+
 #[test]
 fn pz_exponent_overflow_at_limit_is_enclosed() {
     let (x, y) = (IndetId::k(0), IndetId::k(1));

@@ -172,6 +172,28 @@ pub fn sum_up(terms: impl IntoIterator<Item = f64>) -> f64 {
     terms.into_iter().fold(0.0, add_up)
 }
 
+/// Upper bound of the exact sum of `terms` non-negative floats from
+/// `nearest_sum`, their sum in round-to-nearest in any order: one directed
+/// operation per sum instead of one per term. Each term goes through at most
+/// `m = terms − 1` additions, and an addition's error is at most `u` of its
+/// result even in the subnormal range, so `fl(Σ) ≥ (1 − γ_m) Σ`, and
+/// `Σ ≤ fl(Σ)/(1 − γ_m) = fl(Σ)(1 + mu/(1 − 2mu)) ≤ fl(Σ)(1 + 3mu)` for
+/// `mu ≤ 1/3` (`3m·u` is exact: an integer below 2^53 times a power of two).
+/// A non-finite sum stays as it is (`+∞` bounds anything; NaN is kept).
+/// Proof: `proofs/pz_rounding.md`, "Sums of magnitudes".
+#[inline]
+pub fn nonneg_sum_up(nearest_sum: f64, terms: usize) -> f64 {
+    debug_assert!(!(nearest_sum < 0.0), "nonneg_sum_up({nearest_sum}, {terms})");
+    if terms <= 1 {
+        return nearest_sum;
+    }
+    let m = terms - 1;
+    if m > 1 << 50 {
+        return f64::INFINITY;
+    }
+    mul_up_nonneg(nearest_sum, add_up(1.0, (3 * m) as f64 * UNIT_ROUNDOFF))
+}
+
 /// Upper bound of `γ_n = n·u / (1 − n·u)`, the relative error bound of a
 /// floating-point sum or product chain of depth `n` (Higham, Lemma 3.1).
 /// Infinite when `n·u ≥ 1`, which keeps every bound that uses it sound.
@@ -222,6 +244,55 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 1_000_000);
+    }
+
+    /// The bound of a nearest sum of magnitudes is at least the exact sum,
+    /// checked in exact fixed point (`i128` counts of `2^-shift`, a unit that
+    /// divides every term): random sums over a wide range of exponents,
+    /// subnormals, and the worst case of recursive summation, a 1 followed by
+    /// terms just under half its ulp, each lost entirely (relative error
+    /// `(n − 1)·u`).
+    #[test]
+    fn nonneg_sum_up_bounds_the_exact_sum_of_a_nearest_sum() {
+        use super::nonneg_sum_up;
+        // `x` in units of 2^-shift, exactly (two power-of-two scalings, so
+        // subnormals scale without rounding).
+        fn units(x: f64, shift: i32) -> i128 {
+            let scaled = x * 2f64.powi(shift / 2) * 2f64.powi(shift - shift / 2);
+            assert_eq!(scaled.fract(), 0.0, "{x:e} not a multiple of 2^-{shift}");
+            assert!(scaled < 2f64.powi(120));
+            scaled as i128
+        }
+        let mut next = crate::test_rng::xorshift64(0x1234_5678_9ABC_DEF1);
+        let lost = 2f64.powi(-53) - 2f64.powi(-105);
+        let (mut checked, mut rounded_below, mut tight) = (0, 0, 0.0f64);
+        for trial in 0..3_000 {
+            let n = 2 + (next() % 2_000) as usize;
+            let (kind, shift) = [(0, 92), (1, 1074), (2, 105)][trial % 3];
+            let terms: Vec<f64> = (0..n)
+                .map(|i| match kind {
+                    // Full mantissas in [2^-40, 2^15): multiples of 2^-92.
+                    0 => (1.0 + (next() >> 12) as f64 / 2f64.powi(52)) * 2f64.powi((next() % 55) as i32 - 40),
+                    1 => f64::from_bits(next() % (1 << 40)),
+                    _ if i == 0 => 1.0,
+                    _ => lost,
+                })
+                .collect();
+            let exact: i128 = terms.iter().map(|&x| units(x, shift)).sum();
+            let nearest: f64 = terms.iter().sum();
+            let bound = units(nonneg_sum_up(nearest, n), shift);
+            assert!(bound >= exact, "trial {trial}: {n} terms of kind {kind}, bound below the exact sum");
+            rounded_below += usize::from(units(nearest, shift) < exact);
+            tight = tight.max(exact as f64 / bound as f64);
+            checked += 1;
+        }
+        assert_eq!(checked, 3_000);
+        assert!(rounded_below >= 1_000, "the nearest sums must fall below the exact ones ({rounded_below})");
+        // Not vacuous: some bound is within a relative 10⁻¹³ of its sum.
+        assert!(tight > 1.0 - 1e-13, "bound looser than expected: {tight}");
+        assert_eq!(nonneg_sum_up(f64::INFINITY, 5), f64::INFINITY);
+        assert!(nonneg_sum_up(f64::NAN, 5).is_nan());
+        assert_eq!(nonneg_sum_up(0.0, 1_000), 0.0);
     }
 
     /// On magnitudes (`≥ 0`, including `−0`, subnormals, `MAX` and `+∞`) the

@@ -11,7 +11,7 @@
 use super::coeff::{abs, add_up_n, Bilinear, Cross, Dot, MatMat, MatVec, ScalarLeft};
 use super::exponent::{overflowed, remap_rows, union_vars, words_for, MonoAcc};
 use super::Pz;
-use crate::interval::round::{add_up, dot_error_up};
+use crate::interval::round::{add_up, dot_error_up, nonneg_sum_up};
 
 /// `{B(p, q) : p ∈ P, q ∈ Q}` for the bilinear map `Op`, where `P` and `Q`
 /// are evaluated at the same point of their shared indeterminates.
@@ -64,11 +64,22 @@ pub fn product_with_cutoff<const A: usize, const B: usize, const O: usize, Op: B
             mags.partition_point(|&mh| mg * mh * (1.0 + 1e-12) >= cutoff)
         })
         .collect();
-    let mut folded = [0.0f64; O];
-    for (i, g) in p.coeffs.iter().enumerate() {
-        if cut[i] < qs.len() {
-            folded = add_up_n(&folded, &Op::apply_abs_up(&abs(g), &suffix[cut[i]]));
+    // Rows with the same cut share one bound, by bilinearity:
+    // Σ_{i: cut_i = c} B_abs(|g_i|, S_c) = B_abs(Σ_i |g_i|, S_c). The row sums
+    // run in round-to-nearest, bounded once per cut ([`nonneg_sum_up`]), so a
+    // matrix kernel's bound runs once per distinct cut, not once per row.
+    let mut rows_at_cut = vec![([0.0f64; A], 0usize); qs.len()];
+    for (g, &c) in p.coeffs.iter().zip(&cut) {
+        if let Some((sum, count)) = rows_at_cut.get_mut(c) {
+            for (s, x) in sum.iter_mut().zip(g) {
+                *s += x.abs();
+            }
+            *count += 1;
         }
+    }
+    let mut folded = [0.0f64; O];
+    for (c, (sum, count)) in rows_at_cut.iter().enumerate().filter(|(_, (_, count))| *count > 0) {
+        folded = add_up_n(&folded, &Op::apply_abs_up(&sum.map(|s| nonneg_sum_up(s, *count)), &suffix[c]));
     }
     product_core::<A, B, O, Op>(p, &qs, Some(&cut), folded)
 }

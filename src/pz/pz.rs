@@ -4,7 +4,7 @@ use super::coeff::{abs, add_up_n};
 use super::exponent::{lane, set_lane, words_for, MAX_DEGREE};
 use super::{IndetId, IndetKind, IndetRegistry};
 use crate::error::{Error, Result};
-use crate::interval::round::{add_up, sub_up};
+use crate::interval::round::{add_up, add_up_nonneg, sub_up};
 use crate::interval::Interval;
 
 /// `{ c + Σ_i g_i x^{α_i} + e : x ∈ [-1,1]^p, |e| ≤ r }` with coefficients in
@@ -290,7 +290,14 @@ impl<const N: usize> Pz<N> {
     /// `Σ|g_i|` plus `|c|`, rounded up: the magnitude that products and
     /// rounding-error bounds scale with.
     pub(crate) fn abs_sum_up(&self) -> [f64; N] {
-        self.coeffs.iter().fold(abs(&self.center), |acc, g| add_up_n(&acc, &abs(g)))
+        // Summed in round-to-nearest, bounded once per component.
+        let mut sum = abs(&self.center);
+        for g in &self.coeffs {
+            for k in 0..N {
+                sum[k] += g[k].abs();
+            }
+        }
+        sum.map(|s| crate::interval::round::nonneg_sum_up(s, self.coeffs.len() + 1))
     }
 
     /// Evaluate the polynomial part at a point (round-to-nearest; for
@@ -320,6 +327,45 @@ impl Pz<1> {
     #[track_caller]
     pub fn scalar(c: f64) -> Self {
         Pz::constant([c])
+    }
+
+    /// The polynomial `Σ_{a, b} c_{ab} x^a y^b` with interval coefficients
+    /// (`coeffs[a][b] ∋ c_{ab}`) in two distinct indeterminates: each
+    /// coefficient's midpoint is stored, and the radii about them go to the
+    /// remainder (`|x^a y^b| ≤ 1`), so the PZ holds the polynomial of every
+    /// choice of coefficients at every point. Point intervals add nothing.
+    /// Proof: `proofs/pz_from_interval.md`, 4.
+    ///
+    /// # Errors
+    /// `Domain` if `x == y`, there are no coefficients, a degree exceeds
+    /// [`MAX_DEGREE`], or a coefficient is unbounded.
+    pub fn from_interval_poly2<const A: usize, const B: usize>(x: IndetId, y: IndetId, coeffs: &[[Interval; B]; A]) -> Result<Self> {
+        if x == y || A == 0 || B == 0 || A.max(B) > MAX_DEGREE as usize + 1 {
+            return Err(Error::domain(format!("from_interval_poly2: indeterminates {x:?}, {y:?} and degrees {A}, {B}")));
+        }
+        if let Some(bad) = coeffs.iter().flatten().find(|iv| !iv.is_bounded()) {
+            return Err(Error::domain(format!("cannot enclose the unbounded coefficient {bad} in a PZ")));
+        }
+        // Lanes in the order of the sorted indeterminates; distinct
+        // exponent pairs give distinct rows, so nothing merges.
+        let (vars, x_lane, y_lane) = if x < y { (vec![x, y], 0, 1) } else { (vec![y, x], 1, 0) };
+        let (mut rows, mut terms) = (Vec::with_capacity(A * B), Vec::with_capacity(A * B));
+        let mut rem = 0.0f64;
+        for (a, row) in coeffs.iter().enumerate() {
+            for (b, c) in row.iter().enumerate() {
+                if !c.is_point() {
+                    rem = add_up_nonneg(rem, c.rad());
+                }
+                if a + b > 0 {
+                    let mut key = [0u64];
+                    set_lane(&mut key, x_lane, a as u8);
+                    set_lane(&mut key, y_lane, b as u8);
+                    rows.push(key[0]);
+                    terms.push([c.mid()]);
+                }
+            }
+        }
+        Ok(Pz::from_parts(vars, [coeffs[0][0].mid()], rows, terms, [rem]).prune())
     }
 
     /// `c + g · x_id`, scalar.

@@ -89,53 +89,24 @@ fn descending_key(x: f64) -> u64 {
     !ascending
 }
 
-/// Keep the `max − 3` largest generators (largest first, ties in their
-/// original order) and box the rest: three axis generators with the upward
-/// sums of their absolute values per axis, summed in their original order.
-/// The largest are picked by selection and only they are sorted: a swept
-/// box collects hundreds of generators and keeps a dozen.
-fn box_excess(gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
-    if gens.len() <= max {
-        return gens;
+/// Indices of the `keep` largest generators by `|g|₁`, largest first, ties
+/// in their original order (the order of a stable sort by decreasing size).
+/// Picked by selection and only they are sorted: a swept box collects
+/// hundreds of generators and keeps a dozen.
+fn largest(gens: &[Vec3], keep: usize) -> Vec<u32> {
+    if keep == 0 {
+        return Vec::new();
     }
-    let keep = max.saturating_sub(3);
     // (size key, index) pairs are distinct, so "the `keep` smallest pairs"
     // is one set and their sorted order is that of a stable sort by
     // decreasing size.
     let mut order: Vec<(u64, u32)> = gens.iter().enumerate().map(|(i, g)| (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32)).collect();
-    if keep > 0 {
+    if keep < order.len() {
         order.select_nth_unstable(keep - 1);
-        order[..keep].sort_unstable();
+        order.truncate(keep);
     }
-    // The rest, in their original order: the runs between the kept indices.
-    let mut kept: Vec<u32> = order[..keep].iter().map(|&(_, i)| i).collect();
-    kept.sort_unstable();
-    let boxed = abs_sums_up_except(&gens, &kept);
-    let mut out: Vec<Vec3> = order[..keep].iter().map(|&(_, i)| gens[i as usize]).collect();
-    for c in 0..3 {
-        let mut e = [0.0; 3];
-        e[c] = boxed[c];
-        out.push(e);
-    }
-    out
-}
-
-/// Upward sums per axis of `|g_c|` over the generators whose indices are
-/// not in `skip` (ascending, distinct), in their order. Three scalar
-/// accumulators and runs of consecutive indices: the loop's only dependence
-/// is each axis's own rounded sum.
-fn abs_sums_up_except(gens: &[Vec3], skip: &[u32]) -> [f64; 3] {
-    let (mut s0, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
-    let mut from = 0usize;
-    for end in skip.iter().map(|&i| i as usize).chain(std::iter::once(gens.len())) {
-        for g in &gens[from..end] {
-            s0 = add_up_nonneg(s0, g[0].abs());
-            s1 = add_up_nonneg(s1, g[1].abs());
-            s2 = add_up_nonneg(s2, g[2].abs());
-        }
-        from = end + 1;
-    }
-    [s0, s1, s2]
+    order.sort_unstable();
+    order.into_iter().map(|(_, i)| i).collect()
 }
 
 /// The pose-chain frame of every collision box that is wanted (`needed`
@@ -290,7 +261,7 @@ fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>]
                 }
             }
         }
-        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(gens, max_generators) });
+        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(&gens, max_generators) });
     }
     out
 }
@@ -298,33 +269,40 @@ fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>]
 /// The products `h·x` that formed `gens` were rounded (error at most
 /// `2u|fl(h x)|` per entry, or `2^-1075` where the product underflows): an
 /// axis box of the summed errors covers them (a perturbed generator alone
-/// would not contain the exact one). With more than `max` generators, the
-/// `max − 3` largest are kept and the errors are added to the three boxed
-/// axis generators of [`box_excess`], whose sums (with the kept ones') give
-/// `Σ|g_c|` without another pass; otherwise they are three generators of
-/// their own, boxed with the rest if that makes more than `max`.
-fn with_rounding_boxed(mut gens: Vec<Vec3>, max: usize) -> Vec<Vec3> {
-    use crate::interval::round::{underflow_up, UNIT_ROUNDOFF};
-    let entries = 3 * gens.len();
-    let error = |abs_sum: f64| add_up(mul_up_nonneg(2.0 * UNIT_ROUNDOFF, abs_sum), underflow_up(entries));
-    if gens.len() > max && max >= 3 {
-        let mut out = box_excess(gens, max);
-        let keep = max - 3;
-        for c in 0..3 {
-            let abs_sum = out[..keep].iter().fold(out[keep + c][c], |acc, g| add_up_nonneg(acc, g[c].abs()));
-            out[keep + c][c] = add_up_nonneg(out[keep + c][c], error(abs_sum));
-        }
+/// would not contain the exact one). One pass sums `|g_c|` per axis in
+/// round-to-nearest, bounded by [`nonneg_sum_up`]. With no more than `max`
+/// generators the errors are three generators of their own; otherwise the
+/// `max − 3` largest are kept and the rest are boxed: three axis generators
+/// of half-width `Σ_rest |g_c|`, bounded as the total less a lower bound of
+/// the kept ones' sum, plus the errors.
+fn with_rounding_boxed(gens: &[Vec3], max: usize) -> Vec<Vec3> {
+    use crate::interval::round::{add_down, nonneg_sum_up, sub_up, underflow_up, UNIT_ROUNDOFF};
+    let (mut s0, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
+    for g in gens {
+        s0 += g[0].abs();
+        s1 += g[1].abs();
+        s2 += g[2].abs();
+    }
+    let total = [s0, s1, s2].map(|s| nonneg_sum_up(s, gens.len()));
+    let under = underflow_up(3 * gens.len());
+    let error: [f64; 3] = std::array::from_fn(|c| if gens.is_empty() { 0.0 } else { add_up(mul_up_nonneg(2.0 * UNIT_ROUNDOFF, total[c]), under) });
+    let axis = |c: usize, x: f64| {
+        let mut e = [0.0; 3];
+        e[c] = x;
+        e
+    };
+    if gens.len() + error.iter().filter(|&&e| e > 0.0).count() <= max {
+        let mut out = gens.to_vec();
+        out.extend((0..3).filter(|&c| error[c] > 0.0).map(|c| axis(c, error[c])));
         return out;
     }
-    let err: [f64; 3] = std::array::from_fn(|c| if gens.is_empty() { 0.0 } else { error(gens.iter().fold(0.0, |acc, g| add_up_nonneg(acc, g[c].abs()))) });
+    let kept = largest(gens, max.saturating_sub(3).min(gens.len()));
+    let mut out: Vec<Vec3> = kept.iter().map(|&i| gens[i as usize]).collect();
     for c in 0..3 {
-        if err[c] > 0.0 {
-            let mut e = [0.0; 3];
-            e[c] = err[c];
-            gens.push(e);
-        }
+        let kept_down = out.iter().fold(0.0, |acc, g| add_down(acc, g[c].abs()));
+        out.push(axis(c, add_up_nonneg(sub_up(total[c], kept_down), error[c])));
     }
-    box_excess(gens, max)
+    out
 }
 
 #[cfg(test)]
@@ -344,13 +322,15 @@ mod tests {
         assert_eq!(pairs, xs.len() * xs.len());
     }
 
-    /// The generators `box_excess` keeps, in its order, are those of a stable
-    /// sort by decreasing size (ties and all), and the boxed sums are the
-    /// rest's (exact here: every entry is a multiple of 0.25).
+    /// The generators `with_rounding_boxed` keeps, in its order, are those of
+    /// a stable sort by decreasing size (ties and all); the boxed sums cover
+    /// the rest's and the rounding errors, and are not much more (every entry
+    /// a multiple of 0.25, so the plain sums are exact).
     #[test]
-    fn box_excess_keeps_the_stable_sort_order() {
+    fn boxing_keeps_the_stable_sort_order_and_covers_the_rest() {
+        use crate::interval::round::UNIT_ROUNDOFF;
         let mut next = crate::test_rng::xorshift64(11);
-        let mut ties = 0;
+        let (mut ties, mut boxed_cases) = (0, 0);
         for trial in 0..200 {
             let n = 1 + trial % 60;
             // Few distinct magnitudes, so that many sizes tie.
@@ -360,25 +340,33 @@ mod tests {
             order.sort_by(|&a, &b| size[b].total_cmp(&size[a]));
             ties += order.windows(2).filter(|w| size[w[0]] == size[w[1]]).count();
             let max = 3 + trial % 10;
-            let got = box_excess(gens.clone(), max);
-            if n <= max {
-                assert_eq!(got, gens);
+            let got = with_rounding_boxed(&gens, max);
+            let total: [f64; 3] = std::array::from_fn(|c| gens.iter().map(|g| g[c].abs()).sum());
+            if n + 3 <= max {
+                // All kept, then one error generator per axis: 2u of the total at least.
+                assert_eq!(&got[..n], &gens[..], "trial {trial}");
+                for c in 0..3 {
+                    assert!(got[n + c][c] >= 2.0 * UNIT_ROUNDOFF * total[c], "trial {trial}: error generator {c}");
+                }
                 continue;
             }
-            let keep = max - 3;
+            boxed_cases += 1;
+            let keep = (max - 3).min(n);
             let want: Vec<Vec3> = order[..keep].iter().map(|&i| gens[i]).collect();
-            assert_eq!(got.len(), max, "trial {trial}");
+            assert_eq!(got.len(), keep + 3, "trial {trial}");
             assert_eq!(got[..keep].iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>(), "trial {trial}: kept generators");
-            // The boxed sums: upward sums of the rest, so at least their exact
-            // sums (plain float sums here, exact for multiples of 0.25) and
-            // at most a few steps above.
             for c in 0..3 {
-                let exact: f64 = order[keep..].iter().map(|&i| gens[i][c].abs()).sum();
+                let rest: f64 = order[keep..].iter().map(|&i| gens[i][c].abs()).sum();
                 let boxed = got[keep + c][c];
                 assert!(got[keep + c].iter().enumerate().all(|(r, x)| r == c || *x == 0.0), "trial {trial}: boxed generator {c} not on its axis");
-                assert!(boxed >= exact && boxed <= exact * (1.0 + 1e-13) + 1e-300, "trial {trial}, axis {c}: boxed {boxed} for the exact {exact}");
+                // At least the rest plus the 2u-of-total error; at most that
+                // plus a few n·u of the total (the a-priori sum bound).
+                let least = rest + 2.0 * UNIT_ROUNDOFF * total[c];
+                assert!(boxed >= least, "trial {trial}, axis {c}: boxed {boxed} below {least}");
+                assert!(boxed <= least + 8.0 * n as f64 * UNIT_ROUNDOFF * total[c] + 1e-300, "trial {trial}, axis {c}: boxed {boxed} for {least}");
             }
         }
         assert!(ties > 1000, "the cases must exercise ties ({ties})");
+        assert!(boxed_cases > 150, "the cases must box ({boxed_cases})");
     }
 }

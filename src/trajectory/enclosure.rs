@@ -3,7 +3,8 @@
 //! at once: `s = t/t_f` becomes `s_mid + s_rad x_t` with the time
 //! indeterminate of interval `i`, and each joint keeps `k_j` as an
 //! indeterminate, so the optimiser can slice the result at any `k`.
-//! Sound by the PZ operations it uses (proofs/trajectory_enclosure.md).
+//! The coefficients of each polynomial in `x_t` and `k_j` are enclosed in
+//! interval arithmetic and stored as a PZ (proofs/trajectory_enclosure.md).
 
 use super::plan::{DesiredState, PlanSettings, A, B, C};
 use crate::interval::Interval;
@@ -23,15 +24,35 @@ fn derivative(c: &[f64; 6]) -> [f64; 6] {
     std::array::from_fn(|m| if m < 5 { (m + 1) as f64 * c[m + 1] } else { 0.0 })
 }
 
-/// `Σ c_m s^m` from the powers of `s` (small exact coefficients).
-fn poly(c: &[f64; 6], powers: &[Pz<1>]) -> Pz<1> {
-    let mut out = Pz::scalar(0.0);
-    for (m, p) in powers.iter().enumerate() {
-        if c[m] != 0.0 {
-            out = out.add(&p.scale(c[m]));
-        }
+/// The coefficients of `P(s_mid + s_rad x)` in powers of `x`, as intervals
+/// that contain the exact ones: Horner's scheme on polynomials in `x`,
+/// `Q ← Q·(s_mid + s_rad x) + p_m`, in interval arithmetic.
+fn in_powers_of_x(p: &[f64; 6], s_mid: f64, s_rad: f64) -> [Interval; 6] {
+    let (c, d) = (iv(s_mid), iv(s_rad));
+    let mut q = [Interval::ZERO; 6];
+    for m in (0..6).rev() {
+        // Before this step `Q` has degree at most 4 − m, so `q[5]` is zero.
+        debug_assert!(q[5] == Interval::ZERO);
+        let mut next: [Interval; 6] = std::array::from_fn(|e| if e > 0 { q[e] * c + q[e - 1] * d } else { q[0] * c });
+        next[0] = next[0] + iv(p[m]);
+        q = next;
     }
-    out
+    q
+}
+
+/// `offset + f₀ a(x) + f₁ b(x) + f₂ k c(x)` for the polynomials `a, b, c` in
+/// powers of `x` (the time indeterminate) and the factor intervals `f`:
+/// one interval per coefficient of `x^m` and of `k x^m`, stored as a PZ by
+/// [`Pz::from_interval_poly2`].
+fn joint_pz(polys: [&[Interval; 6]; 3], f: [Interval; 3], offset: f64, time: IndetId, k: IndetId) -> Pz<1> {
+    let [a, b, c] = polys;
+    let mut coeffs: [[Interval; 2]; 6] = std::array::from_fn(|m| [f[0] * a[m] + f[1] * b[m], f[2] * c[m]]);
+    // Directed additions step outward even when a term is zero: add only a
+    // non-zero offset.
+    if offset != 0.0 {
+        coeffs[0][0] = coeffs[0][0] + iv(offset);
+    }
+    Pz::from_interval_poly2(time, k, &coeffs).expect("a plan's coefficients are finite")
 }
 
 fn iv(x: f64) -> Interval {
@@ -65,30 +86,21 @@ pub fn span_times(settings: &PlanSettings, first: usize, end: usize) -> Interval
 pub fn enclose_span(start: &DesiredState, settings: &PlanSettings, first: usize, end: usize) -> TrajectoryEnclosure {
     assert!(first < end && end <= settings.n_t, "enclose_span: intervals {first}..{end} of {}", settings.n_t);
     let s_iv = span_times(settings, first, end);
-    let s = Pz::scalar_linear(s_iv.mid(), s_iv.rad(), IndetId::time(first));
+    let (s_mid, s_rad, time) = (s_iv.mid(), s_iv.rad(), IndetId::time(first));
     let n = start.q.len();
-    let mut powers = vec![Pz::scalar(1.0)];
-    for m in 1..6 {
-        let next = powers[m - 1].mul(&s);
-        powers.push(next);
-    }
-    let (a, b, c) = (poly(&A, &powers), poly(&B, &powers), poly(&C, &powers));
     let (da, db, dc) = (derivative(&A), derivative(&B), derivative(&C));
-    let (pa, pb, pc) = (poly(&da, &powers), poly(&db, &powers), poly(&dc, &powers));
     let (dda, ddb, ddc) = (derivative(&da), derivative(&db), derivative(&dc));
-    let (ppa, ppb, ppc) = (poly(&dda, &powers), poly(&ddb, &powers), poly(&ddc, &powers));
+    let x = |p: &[f64; 6]| in_powers_of_x(p, s_mid, s_rad);
+    let (a, b, c) = (x(&A), x(&B), x(&C));
+    let (pa, pb, pc) = (x(&da), x(&db), x(&dc));
+    let (ppa, ppb, ppc) = (x(&dda), x(&ddb), x(&ddc));
     let tf = iv(settings.t_f);
     let (mut q, mut qd, mut qdd) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     for j in 0..n {
-        let (v0, a0) = (iv(start.qd[j]), iv(start.qdd[j]));
-        let k = Pz::scalar_linear(0.0, 1.0, IndetId::k(j));
-        let eta = iv(settings.eta[j]);
-        let qj = a.scale_interval(v0 * tf).add(&b.scale_interval(a0 * tf * tf)).add(&c.mul(&k).scale_interval(eta)).add_const([start.q[j]]);
-        let qdj = pa.scale_interval(v0).add(&pb.scale_interval(a0 * tf)).add(&pc.mul(&k).scale_interval(eta / tf));
-        let qddj = ppa.scale_interval(v0 / tf).add(&ppb.scale_interval(a0)).add(&ppc.mul(&k).scale_interval(eta / (tf * tf)));
-        q.push(qj);
-        qd.push(qdj);
-        qdd.push(qddj);
+        let (v0, a0, eta, k) = (iv(start.qd[j]), iv(start.qdd[j]), iv(settings.eta[j]), IndetId::k(j));
+        q.push(joint_pz([&a, &b, &c], [v0 * tf, a0 * tf * tf, eta], start.q[j], time, k));
+        qd.push(joint_pz([&pa, &pb, &pc], [v0, a0 * tf, eta / tf], 0.0, time, k));
+        qdd.push(joint_pz([&ppa, &ppb, &ppc], [v0 / tf, a0, eta / (tf * tf)], 0.0, time, k));
     }
     TrajectoryEnclosure { t: s_iv * tf, q, qd, qdd }
 }
