@@ -802,6 +802,27 @@ fn pz_from_interval_poly2_contains_every_choice_of_coefficients() {
     assert!(Pz::<1>::from_interval_poly2(IndetId::k(0), IndetId::k(1), &[[Interval::ENTIRE]]).is_err());
 }
 
+/// `only_in` with a `lanes_where` mask says what reading the monomial
+/// factor by factor says, over rows of one and two words.
+#[test]
+fn pz_only_in_agrees_with_the_monomials_factors() {
+    let mut r = rng(23);
+    let (mut monomials, mut inside) = (0, 0);
+    for case in 0..2_000 {
+        let p: Pz<1> = random_pz(&mut r, GenOpts { max_monomials: 12, vars: 11, ..GenOpts::default() });
+        // Alternate the sets tested: the k's, and the k's with the time.
+        let keep = |v: IndetId| v.is_k() || (case % 2 == 1 && v.kind() == IndetKind::Time);
+        let mask = p.lanes_where(keep);
+        for i in 0..p.len() {
+            let want = p.monomial(i).iter().all(|&(v, _)| keep(v));
+            assert_eq!(p.only_in(i, &mask), want, "case {case}, monomial {i}: {:?}", p.monomial(i));
+            monomials += 1;
+            inside += usize::from(want);
+        }
+    }
+    assert!(monomials > 5_000 && inside > 200 && inside < monomials / 2, "{inside} of {monomials} monomials inside");
+}
+
 #[test]
 fn pz_exponent_overflow_at_limit_is_enclosed() {
     let (x, y) = (IndetId::k(0), IndetId::k(1));

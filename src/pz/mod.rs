@@ -22,7 +22,7 @@ pub use coeff::{Bilinear, Cross, Dot, MatMat, MatTVec, MatVec, ScalarLeft};
 pub use exponent::MAX_DEGREE;
 pub use indet::{IndetId, IndetKind, IndetRegistry};
 pub use product::{product, product_with_cutoff};
-pub use pz::{IntervalAs, Pz, PzMat3, PzScalar, PzVec3};
+pub use pz::{IntervalAs, LaneMask, Pz, PzMat3, PzScalar, PzVec3};
 pub use reduce::ReduceOptions;
 pub use slice::SliceK;
 pub use taylor::{RemainderAs, TaylorOptions};

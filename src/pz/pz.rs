@@ -36,6 +36,10 @@ pub enum IntervalAs<'a> {
     Remainder,
 }
 
+/// A set of a PZ's indeterminates as lane masks ([`Pz::lanes_where`]).
+#[derive(Clone, Debug)]
+pub struct LaneMask(Vec<u64>);
+
 impl<const N: usize> Pz<N> {
     /// The point `c`.
     ///
@@ -271,6 +275,26 @@ impl<const N: usize> Pz<N> {
             true
         });
         out
+    }
+
+    /// The lanes of the indeterminates for which `keep` holds, for
+    /// [`Pz::only_in`]: testing a monomial is then one mask per word.
+    pub fn lanes_where(&self, keep: impl Fn(IndetId) -> bool) -> LaneMask {
+        let mut words = vec![0u64; self.words()];
+        for (l, &v) in self.vars.iter().enumerate() {
+            if keep(v) {
+                set_lane(&mut words, l, 0xff);
+            }
+        }
+        LaneMask(words)
+    }
+
+    /// Whether monomial `i` has no factor outside `mask` (the constant
+    /// monomial has none). `mask` must come from this PZ's
+    /// [`Pz::lanes_where`].
+    pub fn only_in(&self, i: usize, mask: &LaneMask) -> bool {
+        debug_assert_eq!(mask.0.len(), self.words(), "only_in: a mask of another PZ");
+        self.row(i).iter().zip(&mask.0).all(|(r, m)| r & !m == 0)
     }
 
     /// Visit the non-zero exponents of monomial `i` in the order of

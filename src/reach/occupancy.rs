@@ -51,9 +51,12 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
     // axis generator: the optimiser evaluates far fewer terms.
     let mut small = [0.0f64; 3];
     let mut m = Vec::new();
+    // Most monomials have a factor other than `k`: one mask test per word
+    // finds them before the monomial is read factor by factor.
+    let k_lanes = p.lanes_where(|v| v.is_k() && (v.index() as usize) < n_joints);
     for i in 0..p.len() {
         let g = p.coeff(i);
-        if k_factors_into(p, i, n_joints, &mut m) {
+        if p.only_in(i, &k_lanes) && k_factors_into(p, i, n_joints, &mut m) {
             for c in 0..3 {
                 if g[c].abs() >= CENTRE_FOLD_BELOW {
                     centre[c].push_term(&m, g[c]);
@@ -91,22 +94,29 @@ fn descending_key(x: f64) -> u64 {
 
 /// Indices of the `keep` largest generators by `|g|₁`, largest first, ties
 /// in their original order (the order of a stable sort by decreasing size).
-/// Picked by selection and only they are sorted: a swept box collects
-/// hundreds of generators and keeps a dozen.
+/// A swept box collects hundreds of generators and keeps a dozen, so one
+/// pass keeps the best so far in a short sorted list: most generators are
+/// rejected by one comparison with its last entry.
 fn largest(gens: &[Vec3], keep: usize) -> Vec<u32> {
     if keep == 0 {
         return Vec::new();
     }
-    // (size key, index) pairs are distinct, so "the `keep` smallest pairs"
-    // is one set and their sorted order is that of a stable sort by
-    // decreasing size.
-    let mut order: Vec<(u64, u32)> = gens.iter().enumerate().map(|(i, g)| (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32)).collect();
-    if keep < order.len() {
-        order.select_nth_unstable(keep - 1);
-        order.truncate(keep);
+    // (size key, index) pairs are distinct and ordered as the stable sort
+    // by decreasing size orders them, so the `keep` smallest pairs, sorted,
+    // are its first `keep` entries.
+    let mut top: Vec<(u64, u32)> = Vec::with_capacity(keep + 1);
+    for (i, g) in gens.iter().enumerate() {
+        let pair = (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32);
+        if top.len() == keep {
+            if pair >= top[keep - 1] {
+                continue;
+            }
+            top.pop();
+        }
+        let at = top.partition_point(|q| *q < pair);
+        top.insert(at, pair);
     }
-    order.sort_unstable();
-    order.into_iter().map(|(_, i)| i).collect()
+    top.into_iter().map(|(_, i)| i).collect()
 }
 
 /// The pose-chain frame of every collision box that is wanted (`needed`
