@@ -115,7 +115,9 @@ impl<const N: usize> Pz<N> {
         // The sums are plain floats, in the order the terms arrive; their
         // errors are bounded in aggregate below.
         let mut center = self.center;
-        let mut coeffs = vec![[0.0f64; N]; entries];
+        // Entries are numbered in order of first arrival, so each first
+        // arrival is the next one pushed.
+        let mut coeffs: Vec<[f64; N]> = Vec::with_capacity(entries);
         let mut next = targets.iter();
         for i in 0..self.len() {
             let a = lane(self.row(i), l) as usize;
@@ -124,7 +126,10 @@ impl<const N: usize> Pz<N> {
                 let term: [f64; N] = std::array::from_fn(|k| g[k] * f);
                 match *next.next().expect("one target per expanded term") {
                     None => (0..N).for_each(|k| center[k] += term[k]),
-                    Some((e, true)) => coeffs[e as usize] = term,
+                    Some((e, true)) => {
+                        debug_assert_eq!(e as usize, coeffs.len(), "first arrivals in order");
+                        coeffs.push(term)
+                    }
                     Some((e, false)) => (0..N).for_each(|k| coeffs[e as usize][k] += term[k]),
                 }
             }
@@ -134,6 +139,7 @@ impl<const N: usize> Pz<N> {
         // centre: every term goes through at most `max_a + 3` operations.
         let products: usize = targets.len();
         let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), dot_error_up(mags[k], max_a + 3, products)));
+        debug_assert_eq!(coeffs.len(), entries);
         Pz::from_parts(self.vars.clone(), center, rows.to_vec(), coeffs, rem).prune()
     }
 }
