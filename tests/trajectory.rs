@@ -304,3 +304,17 @@ fn trajectory_float_plan_stays_within_the_room_eps_leaves_of_the_exact_plan() {
     tally.finish(3 * 300 * 20 * 7);
     assert!(accumulated <= 0.5 * v_room, "the switch jumps could take V {accumulated:.1e} above the checked level, more than half of {v_room:.1e}");
 }
+
+/// A start state so large that the enclosure's coefficients overflow gives
+/// the whole line (an infinite remainder), not a panic.
+#[test]
+fn trajectory_enclosure_of_an_overflowing_start_is_the_whole_line() {
+    let settings = PlanSettings::for_joints(2);
+    let start = DesiredState { q: vec![0.0, 0.1], qd: vec![1e308, 0.2], qdd: vec![0.3, -1e308] };
+    let enc = enclose_interval(&start, &settings, 5);
+    for j in 0..2 {
+        assert_eq!(enc.q[j].remainder()[0], f64::INFINITY, "q of joint {j}");
+    }
+    // The velocity multiplies 1e308 by coefficients below 1 only: finite.
+    assert!(enc.qd[0].remainder()[0].is_finite(), "qd of joint 0");
+}

@@ -310,7 +310,10 @@ fn with_rounding_boxed(gens: &[Vec3], max: usize) -> Vec<Vec3> {
     let mut out: Vec<Vec3> = kept.iter().map(|&i| gens[i as usize]).collect();
     for c in 0..3 {
         let kept_down = out.iter().fold(0.0, |acc, g| add_down(acc, g[c].abs()));
-        out.push(axis(c, add_up_nonneg(sub_up(total[c], kept_down), error[c])));
+        // An infinite total (an overflowed generator) boxes to the whole
+        // axis; `∞ − ∞` would be NaN.
+        let rest = if total[c].is_finite() { sub_up(total[c], kept_down) } else { f64::INFINITY };
+        out.push(axis(c, add_up_nonneg(rest, error[c])));
     }
     out
 }
@@ -378,5 +381,19 @@ mod tests {
         }
         assert!(ties > 1000, "the cases must exercise ties ({ties})");
         assert!(boxed_cases > 150, "the cases must box ({boxed_cases})");
+    }
+
+    /// An overflowed generator, kept or boxed, boxes its axes to `+∞`, never
+    /// to NaN.
+    #[test]
+    fn boxing_an_infinite_generator_gives_infinite_not_nan_half_widths() {
+        for at in [0usize, 5, 19] {
+            let mut gens: Vec<Vec3> = (0..20).map(|i| [0.1 * i as f64, 0.01, -0.2]).collect();
+            gens[at] = [f64::INFINITY, 0.5, 0.0];
+            let got = with_rounding_boxed(&gens, 12);
+            assert_eq!(got.len(), 12, "kept {at}");
+            assert!(got.iter().flatten().all(|x| !x.is_nan()), "NaN with the infinite generator at {at}: {got:?}");
+            assert_eq!(got[9][0], f64::INFINITY, "the boxed x half-width with the infinite generator at {at}");
+        }
     }
 }

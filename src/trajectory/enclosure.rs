@@ -52,7 +52,9 @@ fn joint_pz(polys: [&[Interval; 6]; 3], f: [Interval; 3], offset: f64, time: Ind
     if offset != 0.0 {
         coeffs[0][0] = coeffs[0][0] + iv(offset);
     }
-    Pz::from_interval_poly2(time, k, &coeffs).expect("a plan's coefficients are finite")
+    // A coefficient that overflowed (a huge start state) leaves the whole
+    // line, as the PZ operations' `sanitize` would.
+    Pz::from_interval_poly2(time, k, &coeffs).unwrap_or_else(|_| Pz::from_terms([0.0], &Vec::<(Vec<(IndetId, u8)>, [f64; 1])>::new(), [f64::INFINITY]).expect("an infinite remainder is valid"))
 }
 
 fn iv(x: f64) -> Interval {
