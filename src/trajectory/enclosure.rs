@@ -31,8 +31,11 @@ fn in_powers_of_x(p: &[f64; 6], s_mid: f64, s_rad: f64) -> [Interval; 6] {
     let (c, d) = (iv(s_mid), iv(s_rad));
     let mut q = [Interval::ZERO; 6];
     for m in (0..6).rev() {
-        // Before this step `Q` has degree at most 4 − m, so `q[5]` is zero.
-        debug_assert!(q[5] == Interval::ZERO);
+        // Before this step the exact `Q` has degree at most 4 − m, so its
+        // `x⁵` coefficient is 0 and the `x⁶` term this step would form is 0:
+        // leaving it out is exact. (The stored interval holds that 0 but is
+        // not exactly `[0, 0]`: sums of zeros step outward.)
+        debug_assert!(q[5].contains(0.0));
         let mut next: [Interval; 6] = std::array::from_fn(|e| if e > 0 { q[e] * c + q[e - 1] * d } else { q[0] * c });
         next[0] = next[0] + iv(p[m]);
         q = next;
