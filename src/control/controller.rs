@@ -73,12 +73,7 @@ impl<'a> RobustController<'a> {
     /// takes the float desired signals as the exact ones; where they are the
     /// float evaluation of a plan, use [`RobustController::control_against`].
     pub fn control_with(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], check_rounding: bool) -> ControlOutput {
-        if check_rounding {
-            let exact = PlanEnclosure::points(q_des, qd_des, qdd_des);
-            self.control_impl(q, qd, q_des, qd_des, qdd_des, Some(&exact))
-        } else {
-            self.control_impl(q, qd, q_des, qd_des, qdd_des, None)
-        }
+        self.control_impl(q, qd, q_des, qd_des, qdd_des, &PlanEnclosure::points(q_des, qd_des, qdd_des), check_rounding)
     }
 
     /// A checked call whose law is evaluated at the float desired signals
@@ -88,11 +83,13 @@ impl<'a> RobustController<'a> {
     /// and the rounding check over the `q̇_a`, `q̈_a` of every signal in
     /// `exact`, the decrease condition over every such `r`.
     pub fn control_against(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], exact: &PlanEnclosure) -> ControlOutput {
-        self.control_impl(q, qd, q_des, qd_des, qdd_des, Some(exact))
+        self.control_impl(q, qd, q_des, qd_des, qdd_des, exact, true)
     }
 
-    fn control_impl(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], exact: Option<&PlanEnclosure>) -> ControlOutput {
-        let check_rounding = exact.is_some();
+    /// The law at the float desired signals; `ρ` over the exact ones in
+    /// `desired`, and with `check`, the premises (H5)–(H7) for them.
+    #[allow(clippy::too_many_arguments)]
+    fn control_impl(&self, q: &[f64], qd: &[f64], q_des: &[f64], qd_des: &[f64], qdd_des: &[f64], desired: &PlanEnclosure, check_rounding: bool) -> ControlOutput {
         let n = self.model.dof();
         let kr = self.bounds.gains.k_r;
         let e: Vec<f64> = (0..n).map(|j| q_des[j] - q[j]).collect();
@@ -108,14 +105,6 @@ impl<'a> RobustController<'a> {
         // it bounds the mismatch the error equation has, not the one at
         // their rounded values.
         let exact_aux = |des: &[Interval], rate_des: &[Interval], rate: &[f64]| -> Vec<Interval> { (0..n).map(|j| rate_des[j] + Interval::point(kr) * (des[j] - Interval::point(rate[j]))).collect() };
-        let points;
-        let desired = match exact {
-            Some(x) => x,
-            None => {
-                points = PlanEnclosure::points(q_des, qd_des, qdd_des);
-                &points
-            }
-        };
         let (iqa, iqdd) = (exact_aux(&desired.q, &desired.qd, q), exact_aux(&desired.qd, &desired.qdd, qd));
         let (iq, iqd) = (pt(q), pt(qd));
         // ρ and, for the rounding check, the exact nominal torque's interval
@@ -135,7 +124,7 @@ impl<'a> RobustController<'a> {
                 u[j] += lambda * r[j] / r_norm;
             }
         }
-        let decrease_ok = exact.is_none_or(|x| self.decrease_condition_holds(q, qd, x, rho_norm, &u, &tau_nom, self.bounds.checked_level()) && self.robust_input_within(&u, &tau_nom, rho_norm));
+        let decrease_ok = !check_rounding || (self.decrease_condition_holds(q, qd, desired, rho_norm, &u, &tau_nom, self.bounds.checked_level()) && self.robust_input_within(&u, &tau_nom, rho_norm));
         ControlOutput { u, tau_nom, rho, rho_norm, lambda, r, rounding_ok, decrease_ok }
     }
 

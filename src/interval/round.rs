@@ -219,7 +219,29 @@ pub fn underflow_up(count: usize) -> f64 {
 /// term goes through. Proof: `proofs/pz_rounding.md`.
 #[inline]
 pub fn dot_error_up(abs_sum: f64, depth: usize, products: usize) -> f64 {
-    add_up(mul_up(gamma_up(depth), abs_sum), mul_up(2.0, underflow_up(products)))
+    DotError::new(depth, products).of(abs_sum)
+}
+
+/// [`dot_error_up`] for many magnitude bounds with the same depth and
+/// product count (the components of one PZ operation): its factor `γ_depth`
+/// and underflow term formed once, the same floats as each call.
+#[derive(Clone, Copy, Debug)]
+pub struct DotError {
+    gamma: f64,
+    underflow: f64,
+}
+
+impl DotError {
+    #[inline]
+    pub fn new(depth: usize, products: usize) -> Self {
+        DotError { gamma: gamma_up(depth), underflow: mul_up(2.0, underflow_up(products)) }
+    }
+
+    /// The bound for the magnitude bound `abs_sum`.
+    #[inline]
+    pub fn of(self, abs_sum: f64) -> f64 {
+        add_up(mul_up(self.gamma, abs_sum), self.underflow)
+    }
 }
 
 #[cfg(test)]

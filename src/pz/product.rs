@@ -11,7 +11,7 @@
 use super::coeff::{abs, add_up_n, Bilinear, Cross, Dot, MatMat, MatVec, ScalarLeft};
 use super::exponent::{overflowed, remap_rows, union_vars, words_for, MonoAcc};
 use super::Pz;
-use crate::interval::round::{add_up, gamma_up, mul_up, nonneg_sum_up, underflow_up};
+use crate::interval::round::{add_up, nonneg_sum_up, DotError};
 
 /// `{B(p, q) : p ∈ P, q ∈ Q}` for the bilinear map `Op`, where `P` and `Q`
 /// are evaluated at the same point of their shared indeterminates.
@@ -167,12 +167,10 @@ fn product_core<const A: usize, const B: usize, const O: usize, Op: Bilinear<A, 
     let depth = Op::TERMS * (np.min(nq) + 1);
     let products = Op::TERMS * (np + 1) * (nq + 1);
     let mags = Op::apply_abs_up(&ap, &aq);
-    // `dot_error_up(mags[k], depth, products)` per component, its factor and
-    // underflow term (the same for every component) formed once.
-    let (gamma, underflow) = (gamma_up(depth), mul_up(2.0, underflow_up(products)));
+    let error = DotError::new(depth, products);
     let rem: [f64; O] = std::array::from_fn(|k| {
         let set = add_up(add_up(rr[k], ar[k]), ra[k]);
-        add_up(add_up(set, folded[k]), add_up(mul_up(gamma, mags[k]), underflow))
+        add_up(add_up(set, folded[k]), error.of(mags[k]))
     });
     Pz::from_parts(vars, center, rows, coeffs, rem).prune()
 }

@@ -7,7 +7,7 @@
 use super::exponent::{lane, set_lane, MonoAcc};
 use super::{IndetId, Pz};
 use crate::error::{Error, Result};
-use crate::interval::round::{add_up_nonneg, dot_error_up, mul_up_nonneg};
+use crate::interval::round::{add_up_nonneg, mul_up_nonneg, DotError};
 use crate::interval::Interval;
 
 impl<const N: usize> Pz<N> {
@@ -138,7 +138,8 @@ impl<const N: usize> Pz<N> {
         // only in lane `v`, one product each, and the centre also the old
         // centre: every term goes through at most `max_a + 3` operations.
         let products: usize = targets.len();
-        let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), dot_error_up(mags[k], max_a + 3, products)));
+        let error = DotError::new(max_a + 3, products);
+        let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), error.of(mags[k])));
         debug_assert_eq!(coeffs.len(), entries);
         Pz::from_parts(self.vars.clone(), center, rows.to_vec(), coeffs, rem).prune()
     }

@@ -6,7 +6,7 @@
 use super::exponent::{lane, set_lane, words_for, MonoAcc};
 use super::{IndetId, Pz};
 use crate::error::{Error, Result};
-use crate::interval::round::{add_up, dot_error_up};
+use crate::interval::round::{add_up, DotError};
 
 /// Result of [`Pz::slice_k`].
 #[derive(Clone, Debug)]
@@ -76,7 +76,8 @@ impl<const N: usize> Pz<N> {
         let a = self.abs_sum_up();
         let depth = max_degree + self.len() + 1;
         let products = 2 * max_degree * (self.len() + 1);
-        let rem = std::array::from_fn(|k| add_up(self.rem[k], dot_error_up(a[k], depth, products)));
+        let error = DotError::new(depth, products);
+        let rem = std::array::from_fn(|k| add_up(self.rem[k], error.of(a[k])));
         let (rows, coeffs, _) = acc.into_parts();
         Ok(Pz::from_parts(vars, center, rows, coeffs, rem).prune())
     }
