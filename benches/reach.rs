@@ -28,6 +28,11 @@ fn collision(c: &mut Criterion) {
     // states, rotations, the mismatch and Coriolis bounds and the swept boxes.
     let occ_only = ReachSettings { wrench: false, ..with_occ.clone() };
     c.bench_function("reach: occupancy of 11 boxes without the wrench, 128 intervals", |b| b.iter(|| reach_iteration(&model, black_box(&start), &occ_only, &tb).unwrap()));
+    // Issue 6's sets: the forward occupancy alone (joint positions with
+    // their tracking error, rotations, pose chains, swept boxes), the same
+    // floats as the row above's occupancy, without its mismatch and
+    // Coriolis bounds.
+    c.bench_function("reach: forward occupancy alone of 11 boxes, 128 intervals", |b| b.iter(|| waitr::reach::forward_occupancy(&model, black_box(&start), &occ_only, &tb, None).unwrap()));
     let r = reach_iteration(&model, &start, &with_occ, &tb).unwrap();
     // 10 obstacles close to the arm: 0.15 m beside the swept boxes' centres.
     let centres: Vec<[f64; 3]> = r.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
@@ -47,6 +52,12 @@ fn collision(c: &mut Criterion) {
         b.iter(|| {
             let r = waitr::reach::reach_iteration_among(&model, black_box(&start), &occ_only, &tb, &obstacles).unwrap();
             waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles).len()
+        })
+    });
+    c.bench_function("reach: forward occupancy alone of the boxes the screen keeps near these 10 obstacles, and their collision constraints", |b| {
+        b.iter(|| {
+            let occ = waitr::reach::forward_occupancy(&model, black_box(&start), &occ_only, &tb, Some(&obstacles)).unwrap();
+            waitr::constraints::CollisionSet::new(occ.iter().flatten(), &obstacles).len()
         })
     });
     c.bench_function("collision constraints: build for 10 obstacles x 11 boxes x 128 intervals", |b| {

@@ -6,7 +6,10 @@
 //! median and minimum time of `N` runs (default 50).
 //!
 //! `RAYON_NUM_THREADS=1 cargo run --release --example occupancy_timing`
-//! (`CAP=n` sets the pose chain's monomial cap, `SPLIT=n` the group size).
+//! (`CAP=n` sets the pose chain's monomial cap, `SPLIT=n` the group size,
+//! `THRESH=x` its reduction threshold, `CUTOFF=x` the products' cutoff;
+//! `ALONE=1` times `forward_occupancy` instead, the same sets without the
+//! mismatch and Coriolis bounds).
 
 // The binary's allocator, as in the benchmarks.
 #[global_allocator]
@@ -14,7 +17,7 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use waitr::control::{Gains, TrackingBounds};
 use waitr::model::builtin;
-use waitr::reach::{reach_iteration, ReachSettings};
+use waitr::reach::{forward_occupancy, reach_iteration, ReachSettings};
 use waitr::trajectory::DesiredState;
 
 fn env(name: &str) -> Option<usize> {
@@ -31,6 +34,12 @@ fn main() {
     if let Some(cap) = env("CAP") {
         s.occupancy_reduce.max_monomials = cap;
     }
+    if let Ok(x) = std::env::var("THRESH") {
+        s.occupancy_reduce.threshold = x.parse().unwrap();
+    }
+    if let Ok(x) = std::env::var("CUTOFF") {
+        s.cutoff = x.parse().unwrap();
+    }
     if let Some(split) = env("SPLIT") {
         s.occupancy_split = split;
     }
@@ -39,21 +48,37 @@ fn main() {
     // text (which fixes every float).
     let mut digest: u64 = 0xcbf2_9ce4_8422_2325;
     let mut mix = |bytes: &[u8]| bytes.iter().for_each(|&b| digest = (digest ^ b as u64).wrapping_mul(0x100_0000_01b3));
-    let (mut boxes, mut sum) = (0usize, 0.0f64);
+    // The support `Σ_l |d·g_l|` in 64 fixed unit directions, summed: a
+    // tightness measure that boxing choices move (the plain sums of |g| they
+    // leave as they are).
+    let directions: Vec<[f64; 3]> = (0..64)
+        .map(|i| {
+            let (z, a) = (1.0 - (2 * i + 1) as f64 / 64.0, i as f64 * 2.399_963);
+            let s = (1.0 - z * z).sqrt();
+            [s * a.cos(), s * a.sin(), z]
+        })
+        .collect();
+    let (mut boxes, mut sum, mut support) = (0usize, 0.0f64, 0.0f64);
     for o in r.intervals.iter().flat_map(|iv| iv.occupancy.iter()) {
         boxes += 1;
         for g in &o.generators {
             g.iter().for_each(|x| mix(&x.to_bits().to_le_bytes()));
             sum += g[0].abs() + g[1].abs() + g[2].abs();
+            support += directions.iter().map(|d| (d[0] * g[0] + d[1] * g[1] + d[2] * g[2]).abs()).sum::<f64>() / 64.0;
         }
         o.center.iter().for_each(|c| mix(format!("{c:?}").as_bytes()));
     }
-    println!("{boxes} swept boxes, digest {digest:016x}, generator sums {sum:.4} m (mean {:.4} m)", sum / boxes as f64);
+    println!("{boxes} swept boxes, digest {digest:016x}, generator sums {sum:.4} m (mean {:.4} m), mean support {:.6} m", sum / boxes as f64, support / boxes as f64);
     let n = env("N").unwrap_or(50).max(1);
+    let alone = env("ALONE").is_some_and(|a| a > 0);
     let mut ms: Vec<f64> = (0..n)
         .map(|_| {
             let t = std::time::Instant::now();
-            std::hint::black_box(reach_iteration(&model, &start, &s, &tb).unwrap());
+            if alone {
+                std::hint::black_box(forward_occupancy(&model, &start, &s, &tb, None).unwrap());
+            } else {
+                std::hint::black_box(reach_iteration(&model, &start, &s, &tb).unwrap());
+            }
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();

@@ -662,3 +662,39 @@ fn reach_without_the_wrench_keeps_every_other_set_float_for_float() {
     }
     assert!(compared >= 3 * 12 * 11, "compared only {compared} swept boxes");
 }
+
+/// `forward_occupancy` is the reach iteration's occupancy, float for float,
+/// per group and per interval, with and without obstacles (whose screen
+/// clears some boxes), and with the wrench on or off.
+#[test]
+fn forward_occupancy_is_the_reach_iterations_occupancy_float_for_float() {
+    use waitr::reach::{forward_occupancy, reach_iteration_among, Occupancy};
+    let model = builtin();
+    let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
+    let mut r = rng(62);
+    let bits = |o: &Occupancy| (o.link.clone(), o.interval, o.generators.iter().flatten().map(|x| x.to_bits()).collect::<Vec<u64>>(), format!("{:?}", o.center));
+    let (mut boxes, mut cleared) = (0, 0);
+    for (split, wrench) in [(4, false), (1, false), (1, true), (8, true)] {
+        let start = random_moving_start(&mut r);
+        let mut s = ReachSettings::for_model(&model);
+        s.plan.n_t = 16;
+        s.input = false;
+        s.wrench = wrench;
+        s.occupancy_split = split;
+        let obstacles: Vec<BoxObstacle> = (0..6).map(|_| BoxObstacle::axis_aligned([r.gen_range(-0.6..0.6), r.gen_range(-0.6..0.6), r.gen_range(0.0..1.0)], [0.1, 0.1, 0.1])).collect();
+        for among in [None, Some(&obstacles[..])] {
+            let reach = match among {
+                Some(o) => reach_iteration_among(&model, &start, &s, &tb, o).unwrap(),
+                None => reach_iteration(&model, &start, &s, &tb).unwrap(),
+            };
+            let alone = forward_occupancy(&model, &start, &s, &tb, among).unwrap();
+            assert_eq!(alone.len(), reach.intervals.len(), "split {split}: one list per interval");
+            for (iv, occ) in reach.intervals.iter().zip(&alone) {
+                assert_eq!(iv.occupancy.iter().map(bits).collect::<Vec<_>>(), occ.iter().map(bits).collect::<Vec<_>>(), "split {split}, wrench {wrench}, interval {}", iv.index);
+                boxes += occ.len();
+                cleared += model.collision_boxes.len() - occ.len();
+            }
+        }
+    }
+    assert!(boxes > 500 && cleared > 20, "{boxes} swept boxes compared, {cleared} cleared by the screen");
+}

@@ -38,7 +38,7 @@ use crate::interval::Interval;
 use crate::model::Model;
 use crate::pz::{IndetId, Pz, ReduceOptions, TaylorOptions};
 use crate::spatial::{Algebra, Pzs};
-use crate::trajectory::{enclose_interval, enclose_span, span_times, DesiredState, PlanSettings, TrajectoryEnclosure};
+use crate::trajectory::{enclose_interval, enclose_span, enclose_span_positions, span_times, DesiredState, PlanSettings, TrajectoryEnclosure};
 use rayon::prelude::*;
 
 /// Settings of the reachable-set computation.
@@ -123,11 +123,13 @@ impl ReachSettings {
             // torque enclosures 2-3 % wider (reports/bench/reach.md).
             input_split: 4,
             occupancy_generators: 12,
-            // Cap 64 would save about 45 % of the occupancy's time but add
-            // about 1.4 mm of generators per swept box, summed over the axes
-            // (reports/bench/reach.md); the experiment's certified brakes
-            // missed obstacles by 0.04–0.45 mm.
-            occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
+            // Cap 100 against 200 (twenty-fourth session, reports/bench/reach.md):
+            // 0.90–0.92 of the occupancy's time, the swept boxes' generators
+            // 0.02–0.08 % larger in sum (about 0.06 mm per box over the three
+            // axes). Below 100 the sets grow fast (cap 60: 1.3 %) and the
+            // time hardly falls; the experiment's certified brakes missed
+            // obstacles by 0.04–0.45 mm.
+            occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 100, ..ReduceOptions::default() },
             // 4 against 1, on 25 planning starts of the benchmark worlds: 0.58
             // of the occupancy's time, the swept boxes' generators 0.17 %
             // larger in sum (8: 0.52 and 0.36 %; reports/bench/reach.md).
@@ -229,9 +231,13 @@ fn tracking_gains(s: &ReachSettings, b: &TrackingBounds) -> (f64, f64, f64) {
 
 /// Lemma 7's `q = q_d ⊕ ε_p x_ep` and `q̇ = q̇_d ⊕ ε_v x_ev`.
 fn with_tracking_error(enc: &TrajectoryEnclosure, ep: f64, ev: f64) -> (Vec<Pz<1>>, Vec<Pz<1>>) {
-    let q = enc.q.iter().enumerate().map(|(j, p)| p.add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect();
     let qd = enc.qd.iter().enumerate().map(|(j, p)| p.add(&Pz::scalar_linear(0.0, ev, IndetId::tracking_vel(j)))).collect();
-    (q, qd)
+    (with_position_error(&enc.q, ep), qd)
+}
+
+/// The `q` of [`with_tracking_error`] alone.
+fn with_position_error(q_d: &[Pz<1>], ep: f64) -> Vec<Pz<1>> {
+    q_d.iter().enumerate().map(|(j, p)| p.add(&Pz::scalar_linear(0.0, ep, IndetId::tracking_pos(j)))).collect()
 }
 
 fn states(model: &Model, enc: &TrajectoryEnclosure, s: &ReachSettings, b: &TrackingBounds, mismatch: &MismatchBound) -> States {
@@ -356,9 +362,9 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
 /// union, restricted in time to each (`needed[j]`: the boxes interval `j`
 /// needs, `None` for all).
 fn group_occupancy(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, first: usize, end: usize, needed: &[Option<Vec<bool>>]) -> Vec<Vec<super::Occupancy>> {
-    let enc = enclose_span(start, &s.plan, first, end);
-    let (ep, ev, _) = tracking_gains(s, b);
-    let (q, _) = with_tracking_error(&enc, ep, ev);
+    // The occupancy needs only the positions.
+    let (ep, _, _) = tracking_gains(s, b);
+    let q = with_position_error(&enclose_span_positions(start, &s.plan, first, end), ep);
     let alg = set_algebra(s);
     let used = (first..end).map(|j| super::occupancy::rotations_used(model, needed[j].as_deref())).max().unwrap_or(0);
     let rotations: Vec<Pz<9>> = model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect();
@@ -543,12 +549,57 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
         boxes_needed.push(boxes);
     }
     fill_pz_inputs(model, start, settings, bounds, &mut intervals, &pz_input_needed);
-    let occupancy_split = settings.occupancy_split.max(1);
-    if settings.occupancy_generators > 0 && occupancy_split > 1 {
-        let groups: Vec<Vec<Vec<super::Occupancy>>> = (0..n_t.div_ceil(occupancy_split)).into_par_iter().map(|g| group_occupancy(model, start, settings, bounds, g * occupancy_split, ((g + 1) * occupancy_split).min(n_t), &boxes_needed)).collect();
-        for (r, occupancy) in intervals.iter_mut().zip(groups.into_iter().flatten()) {
+    if settings.occupancy_generators > 0 && settings.occupancy_split > 1 {
+        for (r, occupancy) in intervals.iter_mut().zip(occupancy_by_groups(model, start, settings, bounds, &boxes_needed)) {
             r.occupancy = occupancy;
         }
     }
     Ok(ReachSet { start: start.clone(), settings: settings.clone(), bounds: *bounds, intervals })
+}
+
+/// The occupancy of every interval, per group of `occupancy_split`
+/// intervals (in parallel over groups); `needed[i]`: the boxes interval `i`
+/// needs (`None`: all).
+fn occupancy_by_groups(model: &Model, start: &DesiredState, s: &ReachSettings, b: &TrackingBounds, needed: &[Option<Vec<bool>>]) -> Vec<Vec<super::Occupancy>> {
+    let (n_t, split) = (s.plan.n_t, s.occupancy_split.max(1));
+    let groups: Vec<Vec<Vec<super::Occupancy>>> = (0..n_t.div_ceil(split)).into_par_iter().map(|g| group_occupancy(model, start, s, b, g * split, ((g + 1) * split).min(n_t), needed)).collect();
+    groups.into_iter().flatten().collect()
+}
+
+/// The forward occupancy alone (MATH §7): per interval, the swept volume of
+/// every collision box for every plan, the tracking error included, among
+/// `obstacles` (if given) only of the boxes the screen cannot clear. The
+/// same floats as the `occupancy` of [`reach_iteration`] (or
+/// [`reach_iteration_among`]) with these settings, without the contact
+/// wrench, the input, or the mismatch and Coriolis bounds that those need.
+///
+/// # Errors
+/// `Input` if the start state or the plan settings have the wrong length.
+pub fn forward_occupancy(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: Option<&[BoxObstacle]>) -> Result<Vec<Vec<super::Occupancy>>> {
+    let n = model.dof();
+    if start.q.len() != n || start.qd.len() != n || start.qdd.len() != n || settings.plan.eta.len() != n {
+        return Err(Error::input(format!("desired state must have {n} values per vector")));
+    }
+    let n_t = settings.plan.n_t;
+    if settings.occupancy_generators == 0 {
+        return Ok((0..n_t).map(|_| Vec::new()).collect());
+    }
+    let (ep, _, _) = tracking_gains(settings, bounds);
+    // Per interval, the joint positions with their tracking error: for the
+    // screen's state box, and, per interval, for the rotations.
+    let positions = |i: usize| with_position_error(&enclose_span_positions(start, &settings.plan, i, i + 1), ep);
+    let needed: Vec<Option<Vec<bool>>> = (0..n_t).into_par_iter().map(|i| obstacles.map(|o| super::boxes_near_obstacles(model, &positions(i).iter().map(hull).collect::<Vec<_>>(), o))).collect();
+    if settings.occupancy_split > 1 {
+        return Ok(occupancy_by_groups(model, start, settings, bounds, &needed));
+    }
+    let alg = Pzs { reduce: Some(settings.occupancy_reduce), ..set_algebra(settings) };
+    Ok((0..n_t)
+        .into_par_iter()
+        .map(|i| {
+            let q = positions(i);
+            let used = super::occupancy::rotations_used(model, needed[i].as_deref());
+            let rotations: Vec<Pz<9>> = model.joints.iter().enumerate().take(used).map(|(j, joint)| set_algebra(settings).rotation(joint.axis, &q[j], j)).collect();
+            super::occupancy(model, &alg, &rotations, i, settings.occupancy_generators, needed[i].as_deref())
+        })
+        .collect())
 }

@@ -6,4 +6,4 @@ mod occupancy;
 
 pub use occupancy_screen::boxes_near_obstacles;
 pub use occupancy::{occupancy, occupancy_of_group, GroupMember, Occupancy};
-pub use iteration::{reach_iteration, reach_iteration_among, reach_iteration_coarse_first, CoarseFirst, ContactWrench, IntervalReach, ReachSet, ReachSettings};
+pub use iteration::{forward_occupancy, reach_iteration, reach_iteration_among, reach_iteration_coarse_first, CoarseFirst, ContactWrench, IntervalReach, ReachSet, ReachSettings};

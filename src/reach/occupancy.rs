@@ -18,7 +18,7 @@
 
 use crate::constraints::{k_factors_into, KPoly};
 use crate::interval::round::{add_up, add_up_nonneg, mul_up_nonneg};
-use crate::model::Model;
+use crate::model::{CollisionBox, Model};
 use crate::pz::{product_with_cutoff, MatMat, Pz};
 use crate::spatial::{Mat3, Vec3, IDENTITY};
 
@@ -178,10 +178,11 @@ pub struct GroupMember<'a> {
 /// [`occupancy`] of several intervals from one pose chain: `rotations` are
 /// those of the joint-state enclosure over their union (time indeterminate
 /// `time`), the chain is formed once for every box some member needs, and
-/// each member's poses are the chain's restricted in `time` to the member's
-/// range ([`Pz::restrict`]), before they become swept boxes. Sound as
-/// `occupancy` is: the restricted pose encloses the chain's poses at the
-/// member's times (proof `proofs/occupancy.md`, "Per group of intervals").
+/// so is each such box's centre `p + R c_b`. Each member's centre and `R`
+/// are those restricted in `time` to the member's range ([`Pz::restrict`]),
+/// before they become its swept box. Sound as `occupancy` is: a restricted
+/// PZ encloses the group's at the member's times (proof
+/// `proofs/occupancy.md`, "Per group of intervals").
 ///
 /// # Panics
 /// As [`occupancy`], for every member's flags; or if a member's range is
@@ -192,24 +193,31 @@ pub fn occupancy_of_group(model: &Model, alg: &crate::spatial::Pzs, rotations: &
     let frames: Vec<Vec<Option<usize>>> = members.iter().map(|m| box_frames(model, m.needed)).collect();
     let Some(last) = frames.iter().flatten().flatten().max().copied() else { return members.iter().map(|_| Vec::new()).collect() };
     let poses = pose_chain(model, alg, rotations, last);
-    // Each frame is restricted only for the members whose boxes sit in it,
-    // to all of their ranges at once (`Pz::restrict_many`: the same floats
-    // as one restriction each).
-    let placeholder = || (Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)));
-    let mut restricted: Vec<Vec<(Pz<3>, Pz<9>)>> = members.iter().map(|_| (0..poses.len()).map(|_| placeholder()).collect()).collect();
-    for (f, (p, r)) in poses.iter().enumerate() {
-        let users: Vec<usize> = (0..members.len()).filter(|&m| frames[m].contains(&Some(f))).collect();
-        if users.is_empty() {
-            continue;
-        }
+    let range = "occupancy_of_group: a member's range must lie in [-1, 1]";
+    // Per frame, its `R` restricted to the ranges of the members with a box
+    // in it (`Pz::restrict_many`: the same floats as one restriction each),
+    // formed when its first box comes.
+    let mut rotations_of: Vec<Option<(Vec<usize>, Vec<Pz<9>>)>> = (0..poses.len()).map(|_| None).collect();
+    let mut out: Vec<Vec<Occupancy>> = members.iter().map(|_| Vec::new()).collect();
+    for (bi, b) in model.collision_boxes.iter().enumerate() {
+        let users: Vec<usize> = (0..members.len()).filter(|&m| frames[m][bi].is_some()).collect();
+        let Some(f) = users.first().and_then(|&m| frames[m][bi]) else { continue };
+        let (frame_users, rs) = rotations_of[f].get_or_insert_with(|| {
+            let frame_users: Vec<usize> = (0..members.len()).filter(|&m| frames[m].contains(&Some(f))).collect();
+            let ranges: Vec<(f64, f64)> = frame_users.iter().map(|&m| (members[m].lo, members[m].hi)).collect();
+            let rs = poses[f].1.restrict_many(time, &ranges).expect(range);
+            (frame_users, rs)
+        });
+        // The box's centre `p + R c_b` over the whole group, restricted to
+        // each member's range: one sum and product per group, not per member.
         let ranges: Vec<(f64, f64)> = users.iter().map(|&m| (members[m].lo, members[m].hi)).collect();
-        let range = "occupancy_of_group: a member's range must lie in [-1, 1]";
-        let (ps, rs) = (p.restrict_many(time, &ranges).expect(range), r.restrict_many(time, &ranges).expect(range));
-        for ((&m, p), r) in users.iter().zip(ps).zip(rs) {
-            restricted[m][f] = (p, r);
+        let centres = box_centre(&poses[f], b).restrict_many(time, &ranges).expect(range);
+        for (&m, centre) in users.iter().zip(&centres) {
+            let r = &rs[frame_users.iter().position(|&u| u == m).expect("a member with a box in a frame uses the frame")];
+            out[m].push(swept_box(model, b, centre, r, members[m].interval, max_generators));
         }
     }
-    members.iter().zip(&frames).zip(&restricted).map(|((m, frames), poses)| swept_boxes(model, poses, frames, m.interval, max_generators)).collect()
+    out
 }
 
 /// Poses `(p, R)` of the base and of each body's frame (and the object's),
@@ -241,39 +249,41 @@ fn pose_chain(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], las
 /// The swept box of every collision box with a frame in `frames`, from the
 /// poses of those frames.
 fn swept_boxes(model: &Model, poses: &[(Pz<3>, Pz<9>)], frames: &[Option<usize>], interval: usize, max_generators: usize) -> Vec<Occupancy> {
-    let n = model.dof();
-    let mut out = Vec::new();
-    for (b, frame) in model.collision_boxes.iter().zip(frames) {
-        let Some(frame) = frame else { continue };
-        let (pb, rb) = &poses[*frame];
-        let centre_pz = pb.add(&rb.mul_vec(&Pz::constant(b.center)));
-        // Room for every generator pushed below and the three of the rounding.
-        let mut gens = Vec::with_capacity(centre_pz.len() + 3 + 3 * (rb.len() + 4) + 3);
-        let centre = split(&centre_pz, n, &mut gens);
-        for c in 0..3 {
-            let h = b.half_extents[c];
-            if h == 0.0 {
-                continue;
-            }
-            // Column c of R: entries (0,c), (1,c), (2,c).
-            let col_c = [rb.center()[c], rb.center()[3 + c], rb.center()[6 + c]];
-            gens.push(col_c.map(|x| h * x));
-            for i in 0..rb.len() {
-                let g = rb.coeff(i);
-                gens.push([g[c], g[3 + c], g[6 + c]].map(|x| h * x));
-            }
-            let rem = rb.remainder();
-            for (row, rr) in [rem[c], rem[3 + c], rem[6 + c]].iter().enumerate() {
-                if *rr > 0.0 {
-                    let mut e = [0.0; 3];
-                    e[row] = h * rr;
-                    gens.push(e);
-                }
+    model.collision_boxes.iter().zip(frames).filter_map(|(b, f)| f.map(|f| swept_box(model, b, &box_centre(&poses[f], b), &poses[f].1, interval, max_generators))).collect()
+}
+
+/// `p + R c_b`: the centre of box `b` in the frame with pose `(p, R)`.
+fn box_centre(pose: &(Pz<3>, Pz<9>), b: &CollisionBox) -> Pz<3> {
+    pose.0.add(&pose.1.mul_vec(&Pz::constant(b.center)))
+}
+
+/// The swept box of `b` from its centre `p + R c_b` and its frame's `R`.
+fn swept_box(model: &Model, b: &CollisionBox, centre_pz: &Pz<3>, rb: &Pz<9>, interval: usize, max_generators: usize) -> Occupancy {
+    // Room for every generator pushed below and the three of the rounding.
+    let mut gens = Vec::with_capacity(centre_pz.len() + 3 + 3 * (rb.len() + 4) + 3);
+    let centre = split(centre_pz, model.dof(), &mut gens);
+    for c in 0..3 {
+        let h = b.half_extents[c];
+        if h == 0.0 {
+            continue;
+        }
+        // Column c of R: entries (0,c), (1,c), (2,c).
+        let col_c = [rb.center()[c], rb.center()[3 + c], rb.center()[6 + c]];
+        gens.push(col_c.map(|x| h * x));
+        for i in 0..rb.len() {
+            let g = rb.coeff(i);
+            gens.push([g[c], g[3 + c], g[6 + c]].map(|x| h * x));
+        }
+        let rem = rb.remainder();
+        for (row, rr) in [rem[c], rem[3 + c], rem[6 + c]].iter().enumerate() {
+            if *rr > 0.0 {
+                let mut e = [0.0; 3];
+                e[row] = h * rr;
+                gens.push(e);
             }
         }
-        out.push(Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(&gens, max_generators) });
     }
-    out
+    Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(&gens, max_generators) }
 }
 
 /// The products `h·x` that formed `gens` were rounded (error at most

@@ -89,23 +89,60 @@ pub fn span_times(settings: &PlanSettings, first: usize, end: usize) -> Interval
 /// If `first >= end`, `end > settings.n_t` or lengths disagree.
 #[track_caller]
 pub fn enclose_span(start: &DesiredState, settings: &PlanSettings, first: usize, end: usize) -> TrajectoryEnclosure {
-    assert!(first < end && end <= settings.n_t, "enclose_span: intervals {first}..{end} of {}", settings.n_t);
-    let s_iv = span_times(settings, first, end);
-    let (s_mid, s_rad, time) = (s_iv.mid(), s_iv.rad(), IndetId::time(first));
-    let n = start.q.len();
+    let span = Span::new(start, settings, first, end);
     let (da, db, dc) = (derivative(&A), derivative(&B), derivative(&C));
     let (dda, ddb, ddc) = (derivative(&da), derivative(&db), derivative(&dc));
-    let x = |p: &[f64; 6]| in_powers_of_x(p, s_mid, s_rad);
-    let (a, b, c) = (x(&A), x(&B), x(&C));
-    let (pa, pb, pc) = (x(&da), x(&db), x(&dc));
-    let (ppa, ppb, ppc) = (x(&dda), x(&ddb), x(&ddc));
+    let (pa, pb, pc) = (span.x(&da), span.x(&db), span.x(&dc));
+    let (ppa, ppb, ppc) = (span.x(&dda), span.x(&ddb), span.x(&ddc));
     let tf = iv(settings.t_f);
-    let (mut q, mut qd, mut qdd) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-    for j in 0..n {
+    let (mut qd, mut qdd) = (Vec::with_capacity(span.n), Vec::with_capacity(span.n));
+    for j in 0..span.n {
         let (v0, a0, eta, k) = (iv(start.qd[j]), iv(start.qdd[j]), iv(settings.eta[j]), IndetId::k(j));
-        q.push(joint_pz([&a, &b, &c], [v0 * tf, a0 * tf * tf, eta], start.q[j], time, k));
-        qd.push(joint_pz([&pa, &pb, &pc], [v0, a0 * tf, eta / tf], 0.0, time, k));
-        qdd.push(joint_pz([&ppa, &ppb, &ppc], [v0 / tf, a0, eta / (tf * tf)], 0.0, time, k));
+        qd.push(joint_pz([&pa, &pb, &pc], [v0, a0 * tf, eta / tf], 0.0, span.time, k));
+        qdd.push(joint_pz([&ppa, &ppb, &ppc], [v0 / tf, a0, eta / (tf * tf)], 0.0, span.time, k));
     }
-    TrajectoryEnclosure { t: s_iv * tf, q, qd, qdd }
+    TrajectoryEnclosure { t: span.times * tf, q: span.positions(start, settings), qd, qdd }
+}
+
+/// The `q` of [`enclose_span`] alone, the same floats (what the forward
+/// occupancy needs of the plan).
+///
+/// # Panics
+/// As [`enclose_span`].
+#[track_caller]
+pub fn enclose_span_positions(start: &DesiredState, settings: &PlanSettings, first: usize, end: usize) -> Vec<Pz<1>> {
+    Span::new(start, settings, first, end).positions(start, settings)
+}
+
+/// The time of intervals `first..end` as `s = s_mid + s_rad x_t`.
+struct Span {
+    times: Interval,
+    s_mid: f64,
+    s_rad: f64,
+    time: IndetId,
+    n: usize,
+}
+
+impl Span {
+    #[track_caller]
+    fn new(start: &DesiredState, settings: &PlanSettings, first: usize, end: usize) -> Span {
+        assert!(first < end && end <= settings.n_t, "enclose_span: intervals {first}..{end} of {}", settings.n_t);
+        let times = span_times(settings, first, end);
+        Span { times, s_mid: times.mid(), s_rad: times.rad(), time: IndetId::time(first), n: start.q.len() }
+    }
+
+    fn x(&self, p: &[f64; 6]) -> [Interval; 6] {
+        in_powers_of_x(p, self.s_mid, self.s_rad)
+    }
+
+    fn positions(&self, start: &DesiredState, settings: &PlanSettings) -> Vec<Pz<1>> {
+        let (a, b, c) = (self.x(&A), self.x(&B), self.x(&C));
+        let tf = iv(settings.t_f);
+        (0..self.n)
+            .map(|j| {
+                let (v0, a0, eta) = (iv(start.qd[j]), iv(start.qdd[j]), iv(settings.eta[j]));
+                joint_pz([&a, &b, &c], [v0 * tf, a0 * tf * tf, eta], start.q[j], self.time, IndetId::k(j))
+            })
+            .collect()
+    }
 }
