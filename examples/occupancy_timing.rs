@@ -9,12 +9,14 @@
 //! (`CAP=n` sets the pose chain's monomial cap, `SPLIT=n` the group size,
 //! `THRESH=x` its reduction threshold, `CUTOFF=x` the products' cutoff;
 //! `ALONE=1` times `forward_occupancy` instead, the same sets without the
-//! mismatch and Coriolis bounds).
+//! mismatch and Coriolis bounds; `AMONG=1` then times it among the
+//! benchmark's 10 obstacles, and the collision set built from it, apart).
 
 // The binary's allocator, as in the benchmarks.
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+use waitr::constraints::{BoxObstacle, CollisionSet};
 use waitr::control::{Gains, TrackingBounds};
 use waitr::model::builtin;
 use waitr::reach::{forward_occupancy, reach_iteration, ReachSettings};
@@ -84,4 +86,31 @@ fn main() {
         .collect();
     ms.sort_by(f64::total_cmp);
     println!("median {:.2} ms, min {:.2} ms over {n} runs", ms[n / 2], ms[0]);
+    if env("AMONG").is_some_and(|a| a > 0) {
+        // The benchmark's 10 obstacles, 0.15 m beside interval 64's boxes:
+        // the screened forward occupancy and the collision set, timed apart.
+        let full = reach_iteration(&model, &start, &ReachSettings { wrench: true, ..s.clone() }, &tb).unwrap();
+        let centres: Vec<[f64; 3]> = full.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
+        let obstacles: Vec<BoxObstacle> = (0..10)
+            .map(|i| {
+                let c = centres[i % centres.len()];
+                let off = [0.15 * (i as f64).cos(), 0.15 * (i as f64).sin(), 0.05];
+                BoxObstacle::axis_aligned([c[0] + off[0], c[1] + off[1], c[2] + off[2]], [0.05, 0.04, 0.03])
+            })
+            .collect();
+        let (mut occ_ms, mut set_ms) = (Vec::new(), Vec::new());
+        let mut kept = (0, 0);
+        for _ in 0..n {
+            let t = std::time::Instant::now();
+            let occ = forward_occupancy(&model, &start, &s, &tb, Some(&obstacles)).unwrap();
+            occ_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = std::time::Instant::now();
+            let set = CollisionSet::new(occ.iter().flatten(), &obstacles);
+            set_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            kept = (occ.iter().map(Vec::len).sum::<usize>(), set.len());
+        }
+        occ_ms.sort_by(f64::total_cmp);
+        set_ms.sort_by(f64::total_cmp);
+        println!("among 10 obstacles: {} swept boxes, {} constraints; forward occupancy median {:.2} ms, collision set median {:.2} ms", kept.0, kept.1, occ_ms[n / 2], set_ms[n / 2]);
+    }
 }
