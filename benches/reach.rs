@@ -54,6 +54,11 @@ fn collision(c: &mut Criterion) {
             waitr::constraints::CollisionSet::new(r.intervals.iter().flat_map(|iv| iv.occupancy.iter()), &obstacles).len()
         })
     });
+    c.bench_function("reach: forward occupancy alone of the boxes the screen keeps near these 10 obstacles", |b| {
+        b.iter(|| waitr::reach::forward_occupancy(&model, black_box(&start), &occ_only, &tb, Some(&obstacles)).unwrap())
+    });
+    let screened = waitr::reach::forward_occupancy(&model, &start, &occ_only, &tb, Some(&obstacles)).unwrap();
+    c.bench_function("collision set: build from that occupancy, 10 obstacles", |b| b.iter(|| waitr::constraints::CollisionSet::new(black_box(&screened).iter().flatten(), &obstacles).len()));
     c.bench_function("reach: forward occupancy alone of the boxes the screen keeps near these 10 obstacles, and their collision constraints", |b| {
         b.iter(|| {
             let occ = waitr::reach::forward_occupancy(&model, black_box(&start), &occ_only, &tb, Some(&obstacles)).unwrap();

@@ -123,13 +123,14 @@ impl ReachSettings {
             // torque enclosures 2-3 % wider (reports/bench/reach.md).
             input_split: 4,
             occupancy_generators: 12,
-            // Cap 100 against 200 (twenty-fourth session, reports/bench/reach.md):
-            // 0.90–0.92 of the occupancy's time, the swept boxes' generators
-            // 0.02–0.08 % larger in sum (about 0.06 mm per box over the three
-            // axes). Below 100 the sets grow fast (cap 60: 1.3 %) and the
-            // time hardly falls; the experiment's certified brakes missed
+            // Cap 100 would take 0.90–0.92 of the occupancy's time for
+            // generator sums only 0.02–0.08 % larger, but in the experiment
+            // it lost 12 goals and gained 2 (a brake in trial 42 missed its
+            // certificate by 0.42 mm; twenty-fourth session,
+            // reports/bench/reach.md). Cap 64: about 45 % less time, 1.4 mm
+            // more generators per box; the certified brakes missed
             // obstacles by 0.04–0.45 mm.
-            occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 100, ..ReduceOptions::default() },
+            occupancy_reduce: ReduceOptions { threshold: 1e-6, max_monomials: 200, ..ReduceOptions::default() },
             // 4 against 1, on 25 planning starts of the benchmark worlds: 0.58
             // of the occupancy's time, the swept boxes' generators 0.17 %
             // larger in sum (8: 0.52 and 0.36 %; reports/bench/reach.md).
