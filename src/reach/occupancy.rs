@@ -226,22 +226,24 @@ fn pose_chain(model: &Model, alg: &crate::spatial::Pzs, rotations: &[Pz<9>], las
     let n = model.dof();
     assert!(rotations.len() >= last.min(n), "occupancy: {} rotations for a chain of {} joints", rotations.len(), last.min(n));
     let mut poses: Vec<(Pz<3>, Pz<9>)> = vec![(Pz::constant([0.0; 3]), Pz::constant(flat(&IDENTITY)))];
-    let (mut p, mut r) = (Pz::<3>::constant([0.0; 3]), Pz::<9>::constant(flat(&IDENTITY)));
     for (j, joint) in model.joints.iter().enumerate().take(last.min(n)) {
-        p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
+        let (p, r) = poses.last().expect("the base pose comes first");
+        let mut p = p.add(&r.mul_vec(&Pz::constant(joint.origin_translation)));
         // The algebra's cutoff, as in the RNEA's products: pairs below it go
         // to the remainder (about a fifth of the occupancy's work, for
         // 0.07 mm more generators per box; reports/bench/reach.md).
         let fixed = r.mul_mat(&Pz::constant(flat(&joint.origin_rotation)));
-        r = product_with_cutoff::<9, 9, 9, MatMat>(&fixed, &rotations[j], alg.cutoff);
+        let mut r = product_with_cutoff::<9, 9, 9, MatMat>(&fixed, &rotations[j], alg.cutoff);
         if let Some(o) = &alg.reduce {
             p = p.reduce_into(o);
             r = r.reduce_into(o);
         }
-        poses.push((p.clone(), r.clone()));
+        poses.push((p, r));
     }
     if let Some(o) = model.object.as_ref().filter(|_| last == n + 1) {
-        poses.push((p.add(&r.mul_vec(&Pz::constant(o.translation))), r.mul_mat(&Pz::constant(flat(&o.rotation)))));
+        let (p, r) = poses.last().expect("the base pose comes first");
+        let object = (p.add(&r.mul_vec(&Pz::constant(o.translation))), r.mul_mat(&Pz::constant(flat(&o.rotation))));
+        poses.push(object);
     }
     poses
 }
