@@ -5,6 +5,9 @@
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+#[path = "common/obstacles.rs"]
+mod obstacles;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use waitr::constraints::ContactConstraint;
 use waitr::control::{Gains, TrackingBounds};
@@ -14,7 +17,7 @@ use waitr::reach::{reach_iteration, ReachSettings};
 use waitr::trajectory::DesiredState;
 
 fn collision(c: &mut Criterion) {
-    use waitr::constraints::{BoxObstacle, CollisionConstraint};
+    use waitr::constraints::CollisionConstraint;
     let model = builtin();
     let tb = TrackingBounds::new(Gains::default(), 8.03, 19.76).unwrap();
     let start = DesiredState { q: vec![0.0, -0.5, 0.0, -1.5, 0.0, 0.5, 0.0], qd: vec![0.2; 7], qdd: vec![0.3; 7] };
@@ -36,13 +39,7 @@ fn collision(c: &mut Criterion) {
     let r = reach_iteration(&model, &start, &with_occ, &tb).unwrap();
     // 10 obstacles close to the arm: 0.15 m beside the swept boxes' centres.
     let centres: Vec<[f64; 3]> = r.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
-    let obstacles: Vec<BoxObstacle> = (0..10)
-        .map(|i| {
-            let c = centres[i % centres.len()];
-            let off = [0.15 * (i as f64).cos(), 0.15 * (i as f64).sin(), 0.05];
-            BoxObstacle::axis_aligned([c[0] + off[0], c[1] + off[1], c[2] + off[2]], [0.05, 0.04, 0.03])
-        })
-        .collect();
+    let obstacles = obstacles::beside(&centres);
     c.bench_function("reach: wrench + occupancy of the boxes the screen keeps near these 10 obstacles, 128 intervals", |b| {
         b.iter(|| waitr::reach::reach_iteration_among(&model, black_box(&start), &with_occ, &tb, &obstacles).unwrap())
     });

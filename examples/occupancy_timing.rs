@@ -16,7 +16,10 @@
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use waitr::constraints::{BoxObstacle, CollisionSet};
+#[path = "../benches/common/obstacles.rs"]
+mod obstacles;
+
+use waitr::constraints::CollisionSet;
 use waitr::control::{Gains, TrackingBounds};
 use waitr::model::builtin;
 use waitr::reach::{forward_occupancy, reach_iteration, ReachSettings};
@@ -91,13 +94,7 @@ fn main() {
         // the screened forward occupancy and the collision set, timed apart.
         let full = reach_iteration(&model, &start, &ReachSettings { wrench: true, ..s.clone() }, &tb).unwrap();
         let centres: Vec<[f64; 3]> = full.intervals[64].occupancy.iter().map(|o| o.center_at(&[0.0; 7])).collect();
-        let obstacles: Vec<BoxObstacle> = (0..10)
-            .map(|i| {
-                let c = centres[i % centres.len()];
-                let off = [0.15 * (i as f64).cos(), 0.15 * (i as f64).sin(), 0.05];
-                BoxObstacle::axis_aligned([c[0] + off[0], c[1] + off[1], c[2] + off[2]], [0.05, 0.04, 0.03])
-            })
-            .collect();
+        let obstacles = obstacles::beside(&centres);
         let (mut occ_ms, mut set_ms) = (Vec::new(), Vec::new());
         let mut kept = (0, 0);
         for _ in 0..n {

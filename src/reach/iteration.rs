@@ -265,6 +265,21 @@ fn wrench_and_rotations(model: &Model, alg: &Pzs, enc: &TrajectoryEnclosure, st:
     (ContactWrench { force, moment }, rotations)
 }
 
+/// The rotations `Rot_j(q_j)` of the first `used` joints, as the RNEA's
+/// forward pass forms them (the occupancy's pose chain needs no more).
+fn joint_rotations(model: &Model, alg: &Pzs, q: &[Pz<1>], used: usize) -> Vec<Pz<9>> {
+    model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
+}
+
+/// `Input` unless the start state and the plan settings have one value per joint.
+fn check_lengths(model: &Model, start: &DesiredState, settings: &ReachSettings) -> Result<()> {
+    let n = model.dof();
+    if start.q.len() != n || start.qd.len() != n || start.qdd.len() != n || settings.plan.eta.len() != n {
+        return Err(Error::input(format!("desired state must have {n} values per vector")));
+    }
+    Ok(())
+}
+
 fn set_algebra(s: &ReachSettings) -> Pzs {
     let taylor = TaylorOptions { degree: s.taylor_degree, ..TaylorOptions::default() };
     Pzs { sin: taylor, cos: taylor, reduce: Some(s.reduce), cutoff: s.cutoff }
@@ -307,12 +322,6 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     // Among obstacles, only the boxes that interval kinematics over the
     // state box cannot prove clear of all of them get an occupancy.
     let needed = obstacles.filter(|_| s.occupancy_generators > 0).map(|o| super::boxes_near_obstacles(model, &st.qb, o));
-    let rotations_alone = |q: &[Pz<1>]| -> Vec<Pz<9>> {
-        // The RNEA's forward pass forms exactly these, joint by joint; only
-        // those the occupancy's pose chain reaches.
-        let used = super::occupancy::rotations_used(model, needed.as_deref());
-        model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect()
-    };
     let (wrench, rnea_rotations, accel_dev) = match grouped {
         Some((w, a)) => (Some(w), None, a),
         None if s.wrench => {
@@ -325,7 +334,7 @@ fn interval_reach(model: &Model, start: &DesiredState, s: &ReachSettings, b: &Tr
     let occupancy_here = s.occupancy_generators > 0 && s.occupancy_split <= 1;
     let rotations = match rnea_rotations {
         Some(r) => r,
-        None if occupancy_here => rotations_alone(&st.q),
+        None if occupancy_here => joint_rotations(model, &alg, &st.q, super::occupancy::rotations_used(model, needed.as_deref())),
         None => Vec::new(),
     };
     let States { q, qd, qb, qdb, qdab, qddab, rho_norm, c_norm, .. } = st;
@@ -368,7 +377,7 @@ fn group_occupancy(model: &Model, start: &DesiredState, s: &ReachSettings, b: &T
     let q = with_position_error(&enclose_span_positions(start, &s.plan, first, end), ep);
     let alg = set_algebra(s);
     let used = (first..end).map(|j| super::occupancy::rotations_used(model, needed[j].as_deref())).max().unwrap_or(0);
-    let rotations: Vec<Pz<9>> = model.joints.iter().enumerate().take(used).map(|(j, joint)| alg.rotation(joint.axis, &q[j], j)).collect();
+    let rotations = joint_rotations(model, &alg, &q, used);
     let members: Vec<super::GroupMember<'_>> = (first..end)
         .map(|j| {
             let (lo, hi) = if end - first == 1 { (-1.0, 1.0) } else { member_range(&s.plan, first, end, j) };
@@ -527,10 +536,7 @@ fn reach_iteration_impl(model: &Model, start: &DesiredState, settings: &ReachSet
     if !model.has_object() {
         return Err(Error::input(format!("{}: the model has no object (reachable contact wrenches need one)", model.source)));
     }
-    let n = model.dof();
-    if start.q.len() != n || start.qd.len() != n || start.qdd.len() != n || settings.plan.eta.len() != n {
-        return Err(Error::input(format!("desired state must have {n} values per vector")));
-    }
+    check_lengths(model, start, settings)?;
     let mismatch = MismatchBound::new(model);
     let n_t = settings.plan.n_t;
     let split = settings.wrench_split.max(1);
@@ -577,10 +583,7 @@ fn occupancy_by_groups(model: &Model, start: &DesiredState, s: &ReachSettings, b
 /// # Errors
 /// `Input` if the start state or the plan settings have the wrong length.
 pub fn forward_occupancy(model: &Model, start: &DesiredState, settings: &ReachSettings, bounds: &TrackingBounds, obstacles: Option<&[BoxObstacle]>) -> Result<Vec<Vec<super::Occupancy>>> {
-    let n = model.dof();
-    if start.q.len() != n || start.qd.len() != n || start.qdd.len() != n || settings.plan.eta.len() != n {
-        return Err(Error::input(format!("desired state must have {n} values per vector")));
-    }
+    check_lengths(model, start, settings)?;
     let n_t = settings.plan.n_t;
     if settings.occupancy_generators == 0 {
         return Ok((0..n_t).map(|_| Vec::new()).collect());
@@ -593,14 +596,13 @@ pub fn forward_occupancy(model: &Model, start: &DesiredState, settings: &ReachSe
     if settings.occupancy_split > 1 {
         return Ok(occupancy_by_groups(model, start, settings, bounds, &needed));
     }
-    let alg = Pzs { reduce: Some(settings.occupancy_reduce), ..set_algebra(settings) };
+    let alg = set_algebra(settings);
+    let chain_alg = Pzs { reduce: Some(settings.occupancy_reduce), ..alg };
     Ok((0..n_t)
         .into_par_iter()
         .map(|i| {
-            let q = positions(i);
-            let used = super::occupancy::rotations_used(model, needed[i].as_deref());
-            let rotations: Vec<Pz<9>> = model.joints.iter().enumerate().take(used).map(|(j, joint)| set_algebra(settings).rotation(joint.axis, &q[j], j)).collect();
-            super::occupancy(model, &alg, &rotations, i, settings.occupancy_generators, needed[i].as_deref())
+            let rotations = joint_rotations(model, &alg, &positions(i), super::occupancy::rotations_used(model, needed[i].as_deref()));
+            super::occupancy(model, &chain_alg, &rotations, i, settings.occupancy_generators, needed[i].as_deref())
         })
         .collect())
 }
