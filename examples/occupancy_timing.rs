@@ -10,7 +10,8 @@
 //! `THRESH=x` its reduction threshold, `CUTOFF=x` the products' cutoff;
 //! `ALONE=1` times `forward_occupancy` instead, the same sets without the
 //! mismatch and Coriolis bounds; `AMONG=1` then times it among the
-//! benchmark's 10 obstacles, and the collision set built from it, apart).
+//! benchmark's 10 obstacles, and the collision set built from it, apart,
+//! with a digest of the set's facets).
 
 // The binary's allocator, as in the benchmarks.
 #[global_allocator]
@@ -97,6 +98,7 @@ fn main() {
         let obstacles = obstacles::beside(&centres);
         let (mut occ_ms, mut set_ms) = (Vec::new(), Vec::new());
         let mut kept = (0, 0);
+        let mut facet_digest: u64 = 0;
         for _ in 0..n {
             let t = std::time::Instant::now();
             let occ = forward_occupancy(&model, &start, &s, &tb, Some(&obstacles)).unwrap();
@@ -105,9 +107,14 @@ fn main() {
             let set = CollisionSet::new(occ.iter().flatten(), &obstacles);
             set_ms.push(t.elapsed().as_secs_f64() * 1e3);
             kept = (occ.iter().map(Vec::len).sum::<usize>(), set.len());
+            // FNV-1a over every facet's normal and offset, bit for bit.
+            facet_digest = 0xcbf2_9ce4_8422_2325;
+            for (nrm, d) in set.groups().iter().flat_map(|g| &g.constraints).flat_map(|c| c.facets()) {
+                nrm.iter().chain([&d]).for_each(|x| facet_digest = (facet_digest ^ x.to_bits()).wrapping_mul(0x100_0000_01b3));
+            }
         }
         occ_ms.sort_by(f64::total_cmp);
         set_ms.sort_by(f64::total_cmp);
-        println!("among 10 obstacles: {} swept boxes, {} constraints; forward occupancy median {:.2} ms, collision set median {:.2} ms", kept.0, kept.1, occ_ms[n / 2], set_ms[n / 2]);
+        println!("among 10 obstacles: {} swept boxes, {} constraints, facet digest {facet_digest:016x}; forward occupancy median {:.2} ms, collision set median {:.2} ms", kept.0, kept.1, occ_ms[n / 2], set_ms[n / 2]);
     }
 }

@@ -13,6 +13,7 @@
 
 use std::collections::HashMap;
 
+use crate::constraints::word_hash::BuildWordHasher;
 use crate::constraints::{KPoly, PowTable};
 
 /// The distinct monomials `Π k_j^e` of a family of polynomials.
@@ -41,8 +42,8 @@ pub struct BasisBuilder {
     /// Monomials of at most four factors with `j < 255`, packed into one
     /// word (each factor `(j + 1, e)` in 16 bits, so no two differ only in
     /// their length); the others by their factors.
-    short: HashMap<u64, u32>,
-    long: HashMap<Vec<(u16, u8)>, u32>,
+    short: HashMap<u64, u32, BuildWordHasher>,
+    long: HashMap<Vec<(u16, u8)>, u32, BuildWordHasher>,
 }
 
 fn packed(factors: &[(u16, u8)]) -> Option<u64> {
@@ -60,7 +61,7 @@ impl Default for BasisBuilder {
 
 impl BasisBuilder {
     pub fn new() -> Self {
-        BasisBuilder { basis: MonomialBasis { starts: vec![0], factors: Vec::new() }, short: HashMap::new(), long: HashMap::new() }
+        BasisBuilder { basis: MonomialBasis { starts: vec![0], factors: Vec::new() }, short: HashMap::default(), long: HashMap::default() }
     }
 
     /// The index of the monomial with these factors (in this order), added

@@ -33,13 +33,18 @@ impl BoxObstacle {
 
     /// Generators: the box axes scaled by the half-extents.
     pub fn generators(&self) -> Vec<Vec3> {
-        (0..3).map(|c| std::array::from_fn(|r| self.rotation[r][c] * self.half_extents[c])).collect()
+        self.scaled_axes().to_vec()
+    }
+
+    /// [`BoxObstacle::generators`] without allocating.
+    fn scaled_axes(&self) -> [Vec3; 3] {
+        std::array::from_fn(|c| std::array::from_fn(|r| self.rotation[r][c] * self.half_extents[c]))
     }
 
     /// The axis-aligned box the obstacle lies in, per axis: the centre ±
     /// the generators' summed absolute components (rounded outward).
     pub fn bounding_box(&self) -> [Interval; 3] {
-        let g = self.generators();
+        let g = self.scaled_axes();
         std::array::from_fn(|c| Interval::centered(self.center[c], g.iter().fold(0.0, |acc, v| add_up_nonneg(acc, v[c].abs()))))
     }
 }
@@ -142,12 +147,18 @@ fn separating_axis_test(d: &Vec3, ga: &[Vec3; 3], gb: &[Vec3; 3]) -> bool {
     })
 }
 
+/// A swept box's centre polynomials, held once by its [`CollisionGroup`]
+/// and each of its constraints.
+pub type SharedCentre = std::sync::Arc<[crate::constraints::KPoly; 3]>;
+
 /// One link × obstacle × interval constraint.
 #[derive(Clone, Debug)]
 pub struct CollisionConstraint {
     pub link: String,
     pub interval: usize,
-    pub occupancy_center: [crate::constraints::KPoly; 3],
+    /// The swept box's centre, shared with its [`CollisionGroup`] and the
+    /// box's other constraints.
+    pub occupancy_center: SharedCentre,
     pub obstacle_center: Vec3,
     /// Facet normals `n` and `d_n ≥ Σ_l |n·g_l|` (rounded up). A normal
     /// equal to an earlier one, or to its negative, is not stored: its facet
@@ -185,20 +196,26 @@ impl std::fmt::Debug for Facets {
 }
 
 impl Facets {
+    #[cfg(test)]
     fn from_rows(rows: &[(Vec3, f64)]) -> Self {
-        let len = rows.len();
-        let mut columns = vec![0.0; 4 * len];
-        for (i, (n, d)) in rows.iter().enumerate() {
-            columns[i] = n[0];
-            columns[len + i] = n[1];
-            columns[2 * len + i] = n[2];
-            columns[3 * len + i] = *d;
+        let (normals, offsets): (Vec<Vec3>, Vec<f64>) = rows.iter().copied().unzip();
+        Self::from_columns(&normals, &offsets)
+    }
+
+    /// The facets `(normals[i], offsets[i])`.
+    fn from_columns(normals: &[Vec3], offsets: &[f64]) -> Self {
+        assert_eq!(normals.len(), offsets.len(), "Facets: one offset per normal");
+        let len = normals.len();
+        let mut columns = Vec::with_capacity(4 * len);
+        for c in 0..3 {
+            columns.extend(normals.iter().map(|n| n[c]));
         }
+        columns.extend_from_slice(offsets);
         // fl(x² + y² + z²) and its square root are within 5u of the exact
         // values (and of 1e-300 for underflow): the factor covers both.
-        let squares = rows.iter().fold(0.0, |m: f64, (n, _)| m.max(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+        let squares = normals.iter().fold(0.0, |m: f64, n| m.max(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
         let normal_bound = squares.sqrt() * (1.0 + 1e-13) + 1e-300;
-        let offset_bound = rows.iter().filter(|(_, d)| d.is_finite()).fold(0.0, |m: f64, (_, d)| m.max(d.abs()));
+        let offset_bound = offsets.iter().filter(|d| d.is_finite()).fold(0.0, |m: f64, d| m.max(d.abs()));
         static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         Facets { id, len, columns, normal_bound, offset_bound }
@@ -280,6 +297,11 @@ fn occupancy_hull(occ: &Occupancy) -> [Interval; 3] {
     })
 }
 
+/// Whether two axis-aligned boxes share a point (touching counts).
+fn hulls_meet(a: &[Interval; 3], b: &[Interval; 3]) -> bool {
+    (0..3).all(|c| a[c].intersection(b[c]).is_some())
+}
+
 /// `d_n ≥ Σ_g |n·g|` for every normal: the float dot products' magnitudes
 /// summed with upward rounding, plus one bound on all their rounding errors.
 /// Each `fl(n₀g₀ + n₁g₁ + n₂g₂)` (left to right, three operations deep)
@@ -293,11 +315,12 @@ fn occupancy_hull(occ: &Occupancy) -> [Interval; 3] {
 /// # Panics
 /// If a normal or a generator is not finite.
 #[track_caller]
-fn facet_offsets(normals: &[Vec3], gens: &[Vec3]) -> Vec<f64> {
+fn facet_offsets_into(normals: &[Vec3], gens: &[Vec3], d: &mut Vec<f64>) {
     use crate::interval::round::{dot_error_up, mul_up_nonneg};
     assert!(normals.iter().chain(gens).flatten().all(|x| x.is_finite()), "collision facets: a non-finite normal or generator");
     let l1 = gens.iter().flatten().fold(0.0, |acc, x| add_up_nonneg(acc, x.abs()));
-    let mut d = vec![0.0; normals.len()];
+    d.clear();
+    d.resize(normals.len(), 0.0);
     for g in gens {
         for (dn, n) in d.iter_mut().zip(normals) {
             *dn = add_up_nonneg(*dn, (n[0] * g[0] + n[1] * g[1] + n[2] * g[2]).abs());
@@ -307,7 +330,6 @@ fn facet_offsets(normals: &[Vec3], gens: &[Vec3]) -> Vec<f64> {
         let n_max = n[0].abs().max(n[1].abs()).max(n[2].abs());
         *dn = add_up_nonneg(*dn, dot_error_up(mul_up_nonneg(n_max, l1), 3, 3 * gens.len()));
     }
-    d
 }
 
 /// The generators of the buffered zonotope, zero ones left out and every
@@ -316,68 +338,40 @@ fn facet_offsets(normals: &[Vec3], gens: &[Vec3]) -> Vec<f64> {
 /// segment `[−Σ|a_i|, Σ|a_i|] e_c`, so the zonotope is the same (or, by the
 /// rounding, larger), with fewer generators and no facet normals that differ
 /// from another only by rounding (proof `collision_constraints.md`,
-/// "Parallel axis generators").
-fn merged_generators<'a>(gens: impl Iterator<Item = &'a Vec3>) -> Vec<Vec3> {
+/// "Parallel axis generators"). Written into `out` (cleared first).
+fn merged_generators_into<'a>(gens: impl Iterator<Item = &'a Vec3> + Clone, out: &mut Vec<Vec3>) {
+    /// The axis a generator lies on, `Some(None)` for a zero one, `None` for
+    /// any other (a non-finite entry is kept as it is, and refused later).
+    fn on_axis(g: &Vec3) -> Option<Option<usize>> {
+        match g.iter().filter(|&&x| x != 0.0).count() {
+            0 => Some(None),
+            1 if g.iter().all(|x| x.is_finite()) => Some(g.iter().position(|&x| x != 0.0)),
+            _ => None,
+        }
+    }
     let mut axis_len = [0.0f64; 3];
-    let mut rest = Vec::new();
-    for g in gens {
-        let nonzero = g.iter().filter(|&&x| x != 0.0).count();
-        match nonzero {
-            0 => {}
-            // A non-finite entry is kept as it is (and refused later).
-            1 if g.iter().all(|x| x.is_finite()) => {
-                let c = g.iter().position(|&x| x != 0.0).expect("one non-zero entry");
-                axis_len[c] = add_up_nonneg(axis_len[c], g[c].abs());
-            }
-            _ => rest.push(*g),
+    for g in gens.clone() {
+        if let Some(Some(c)) = on_axis(g) {
+            axis_len[c] = add_up_nonneg(axis_len[c], g[c].abs());
         }
     }
-    let mut out: Vec<Vec3> = (0..3)
-        .filter(|&c| axis_len[c] > 0.0)
-        .map(|c| {
-            let mut e = [0.0; 3];
-            e[c] = axis_len[c];
-            e
-        })
-        .collect();
-    out.extend(rest);
-    out
+    out.clear();
+    out.extend((0..3).filter(|&c| axis_len[c] > 0.0).map(|c| {
+        let mut e = [0.0; 3];
+        e[c] = axis_len[c];
+        e
+    }));
+    out.extend(gens.filter(|g| on_axis(g).is_none()).copied());
 }
 
-/// A hasher for normals' bit patterns (three words): the facets of every
-/// constraint are deduplicated, and SipHash cost more than the rest of it.
-#[derive(Clone, Copy, Default)]
-struct BuildNormalHasher;
-
+/// What building one constraint's facets needs beside its inputs, kept
+/// between constraints so that a set of them allocates it once per thread.
 #[derive(Default)]
-struct NormalHasher(u64);
-
-impl std::hash::BuildHasher for BuildNormalHasher {
-    type Hasher = NormalHasher;
-    fn build_hasher(&self) -> NormalHasher {
-        NormalHasher(0)
-    }
-}
-
-impl std::hash::Hasher for NormalHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        // A `[u64; 3]` arrives as one write of its 24 bytes.
-        let chunks = bytes.chunks_exact(8);
-        let rest = chunks.remainder();
-        for c in chunks {
-            self.write_u64(u64::from_le_bytes(c.try_into().expect("8 bytes")));
-        }
-        for &b in rest {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        // Multiply-rotate mixing (as in FxHash): enough for a table of ~100 keys.
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
+struct FacetScratch {
+    gens: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    seen: std::collections::HashSet<[u64; 3], crate::constraints::word_hash::BuildWordHasher>,
+    offsets: Vec<f64>,
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -558,12 +552,19 @@ impl CollisionConstraint {
     /// [`occupancy_hull`] computed once for all obstacles.
     fn relevant_within(hull: &[Interval; 3], occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
         let ob = obstacle.bounding_box();
-        (0..3).all(|c| hull[c].intersection(ob[c]).is_some()).then(|| Self::new(occ, obstacle))
+        hulls_meet(hull, &ob).then(|| Self::new(occ, obstacle))
     }
 
     pub fn new(occ: &Occupancy, obstacle: &BoxObstacle) -> Self {
-        let gens = merged_generators(obstacle.generators().iter().chain(&occ.generators));
-        let mut normals: Vec<Vec3> = Vec::new();
+        Self::build(occ, std::sync::Arc::new(occ.center.clone()), &obstacle.scaled_axes(), obstacle.center, &mut FacetScratch::default())
+    }
+
+    /// [`CollisionConstraint::new`] with the centre already shared and the
+    /// obstacle's generators already formed.
+    fn build(occ: &Occupancy, occupancy_center: SharedCentre, obstacle_axes: &[Vec3; 3], obstacle_center: Vec3, scratch: &mut FacetScratch) -> Self {
+        let FacetScratch { gens, normals, seen, offsets } = scratch;
+        merged_generators_into(obstacle_axes.iter().chain(&occ.generators), gens);
+        normals.clear();
         for i in 0..gens.len() {
             for j in i + 1..gens.len() {
                 let c = cross(&gens[i], &gens[j]);
@@ -575,7 +576,8 @@ impl CollisionConstraint {
         }
         // Axis directions too (exact for degenerate generator sets).
         normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        let mut seen: std::collections::HashSet<[u64; 3], BuildNormalHasher> = std::collections::HashSet::with_capacity_and_hasher(normals.len(), BuildNormalHasher);
+        seen.clear();
+        seen.reserve(normals.len());
         normals.retain(|n| {
             // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
             let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
@@ -587,10 +589,9 @@ impl CollisionConstraint {
             let is_axis = |n: &Vec3| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0;
             normals.iter().position(is_axis).expect("every axis is a stored normal")
         });
-        let d = facet_offsets(&normals, &gens);
-        let axis_offsets = axes.map(|i| d[i]);
-        let facets: Vec<(Vec3, f64)> = normals.into_iter().zip(d).collect();
-        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center: occ.center.clone(), obstacle_center: obstacle.center, facets: Facets::from_rows(&facets), axis_offsets }
+        facet_offsets_into(normals, gens, offsets);
+        let axis_offsets = axes.map(|i| offsets[i]);
+        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center, obstacle_center, facets: Facets::from_columns(normals, offsets), axis_offsets }
     }
 
     /// `h(k)` and a subgradient (floating point, for the optimiser): negative
@@ -761,7 +762,8 @@ impl CentreBriefs {
 /// One swept box: its centre polynomials and the constraints against it.
 #[derive(Clone, Debug)]
 pub struct CollisionGroup {
-    pub centre: [crate::constraints::KPoly; 3],
+    /// Shared with its constraints' `occupancy_center`.
+    pub centre: SharedCentre,
     /// `centre` over the set's [`MonomialBasis`], for values (the same
     /// floats as `centre[c].eval_pw`).
     pub centre_in_basis: BasisPolys<3>,
@@ -839,18 +841,24 @@ impl CollisionSet {
     pub fn new<'a>(occupancies: impl IntoIterator<Item = &'a Occupancy>, obstacles: &[BoxObstacle]) -> Self {
         use rayon::prelude::*;
         let occ: Vec<&Occupancy> = occupancies.into_iter().collect();
-        let kept: Vec<(&Occupancy, Vec<CollisionConstraint>)> = occ
+        // Each obstacle's generators and bounding box once, not per swept box.
+        let prepared: Vec<([Vec3; 3], [Interval; 3])> = obstacles.iter().map(|ob| (ob.scaled_axes(), ob.bounding_box())).collect();
+        let kept: Vec<(&Occupancy, SharedCentre, Vec<CollisionConstraint>)> = occ
             .par_iter()
-            .filter_map(|o| {
+            .map_init(FacetScratch::default, |scratch, o| {
                 let hull = occupancy_hull(o);
-                let cs: Vec<CollisionConstraint> = obstacles.iter().filter_map(|ob| CollisionConstraint::relevant_within(&hull, o, ob)).collect();
-                (!cs.is_empty()).then_some((*o, cs))
+                let mut near = obstacles.iter().zip(&prepared).filter(|(_, (_, bbox))| hulls_meet(&hull, bbox)).peekable();
+                near.peek()?;
+                let centre = std::sync::Arc::new(o.center.clone());
+                let cs: Vec<CollisionConstraint> = near.map(|(ob, (axes, _))| CollisionConstraint::build(o, centre.clone(), axes, ob.center, scratch)).collect();
+                Some((*o, centre, cs))
             })
+            .flatten()
             .collect();
         let mut builder = BasisBuilder::new();
         let groups = kept
             .into_iter()
-            .map(|(o, cs)| CollisionGroup { centre: o.center.clone(), centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
+            .map(|(o, centre, cs)| CollisionGroup { centre, centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
             .collect::<Vec<_>>();
         CollisionSet { groups, basis: builder.finish(), max_index: std::sync::OnceLock::new() }
     }
@@ -1081,7 +1089,7 @@ mod tests {
                 rows.push(row);
             }
             let rel: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.03) { special[r.gen_range(0..special.len())] } else if r.gen_bool(0.1) { 0.0 } else { r.gen_range(-1.0..1.0) });
-            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
+            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::sync::Arc::new(std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0))), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
             let (want, got) = (single_pass(&rows, &rel), con.active_facet(&rel));
             assert_eq!(got.0.to_bits(), want.0.to_bits(), "value, {rows:?} at {rel:?}");
             assert_eq!(got.1.map(f64::to_bits), want.1.map(f64::to_bits), "direction, {rows:?} at {rel:?}");
@@ -1117,7 +1125,7 @@ mod tests {
                 let d = if r.gen_bool(0.03) { f64::INFINITY } else if r.gen_bool(0.1) && !rows.is_empty() { rows[0].1 } else { r.gen_range(0.0..0.1) };
                 rows.push((n, d));
             }
-            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
+            let con = CollisionConstraint { link: String::new(), interval: 0, occupancy_center: std::sync::Arc::new(std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0))), obstacle_center: [0.0; 3], facets: Facets::from_rows(&rows), axis_offsets: [0.0; 3] };
             let radius = [0.0, 1e-9, 1e-3, 0.01, 0.1, f64::INFINITY][case % 6];
             let mut own = FacetWindow::new(radius);
             // Every fourth case uses one window across constraints.
@@ -1268,7 +1276,8 @@ mod tests {
                     g
                 })
                 .collect();
-            let merged = merged_generators(gens.iter());
+            let mut merged = Vec::new();
+            merged_generators_into(gens.iter(), &mut merged);
             merged_away += gens.len() - merged.len();
             assert!(merged.iter().all(|g| g.iter().any(|&x| x != 0.0)), "a zero generator kept: {merged:?}");
             for c in 0..3 {
@@ -1312,7 +1321,8 @@ mod tests {
                 gens.push(cross(n, &w));
                 orthogonal += 1;
             }
-            let d = facet_offsets(&normals, &gens);
+            let mut d = vec![f64::NAN; 3];
+            facet_offsets_into(&normals, &gens, &mut d);
             for (n, got) in normals.iter().zip(&d) {
                 let exact = gens.iter().fold(Dy::zero(), |acc, g| acc.add(&(0..3).fold(Dy::zero(), |dot, c| dot.add(&Dy::from_f64(n[c]).mul(&Dy::from_f64(g[c])))).abs()));
                 assert!(exact.le(&Dy::from_f64(*got)), "normal {n:?}, generators {gens:?}: {got} below the exact sum {}", exact.approx());

@@ -6,8 +6,9 @@ pub mod basis;
 pub mod collision;
 pub mod contact;
 pub mod limits;
+mod word_hash;
 
 pub use basis::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
-pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet, FacetWindow, MaxWork};
+pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet, FacetWindow, MaxWork, SharedCentre};
 pub use contact::{k_factors, k_factors_into, Component, ContactConstraint, ContactKind, ContactValues, KPoly, KPolys, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};
