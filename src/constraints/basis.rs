@@ -46,6 +46,40 @@ pub struct BasisBuilder {
     long: HashMap<Vec<(u16, u8)>, u32, BuildWordHasher>,
 }
 
+/// `C` polynomials with their coefficients laid out as in [`BasisPolys`] and
+/// their monomials keyed but not yet given basis indices: everything of
+/// [`BasisBuilder::rebase`] that needs no builder, so that many families can
+/// be prepared in parallel and then interned in order
+/// ([`BasisBuilder::intern_all`]).
+#[derive(Clone, Debug)]
+pub struct UninternedPolys<const C: usize> {
+    /// `monomial` is empty until interned.
+    polys: BasisPolys<C>,
+    keys: Vec<MonomialKey>,
+}
+
+#[derive(Clone, Debug)]
+enum MonomialKey {
+    Short(u64),
+    Long(Vec<(u16, u8)>),
+}
+
+impl<const C: usize> UninternedPolys<C> {
+    pub fn new(polys: [&KPoly; C]) -> Self {
+        let terms: usize = polys.iter().map(|p| p.len()).sum();
+        let mut out = BasisPolys { constant: polys.map(|p| p.constant), ends: [0; C], monomial: Vec::new(), coeffs: Vec::with_capacity(terms) };
+        let mut keys = Vec::with_capacity(terms);
+        for (c, p) in polys.into_iter().enumerate() {
+            for (factors, g) in p.terms() {
+                keys.push(packed(factors).map_or_else(|| MonomialKey::Long(factors.to_vec()), MonomialKey::Short));
+                out.coeffs.push(g);
+            }
+            out.ends[c] = u32::try_from(out.coeffs.len()).expect("BasisPolys: more than 2^32 terms");
+        }
+        UninternedPolys { polys: out, keys }
+    }
+}
+
 fn packed(factors: &[(u16, u8)]) -> Option<u64> {
     if factors.len() > 4 {
         return None;
@@ -68,11 +102,28 @@ impl BasisBuilder {
     /// if it is new. The same factors in another order are another monomial
     /// here, since their product may round differently.
     pub fn intern(&mut self, factors: &[(u16, u8)]) -> u32 {
-        let next = u32::try_from(self.basis.len()).expect("MonomialBasis: more than 2^32 monomials");
-        let i = match packed(factors) {
-            Some(key) => *self.short.entry(key).or_insert(next),
-            None => *self.long.entry(factors.to_vec()).or_insert(next),
-        };
+        match packed(factors) {
+            Some(key) => self.intern_short(key),
+            None => self.intern_long(factors),
+        }
+    }
+
+    /// [`BasisBuilder::intern`] of the monomial packed into `key`.
+    fn intern_short(&mut self, key: u64) -> u32 {
+        let next = self.next_index();
+        let i = *self.short.entry(key).or_insert(next);
+        if i == next {
+            // Each factor is a non-zero 16-bit lane, lowest first.
+            let lanes = (0..4).map(|l| (key >> (16 * l)) as u16).take_while(|&lane| lane != 0);
+            self.basis.factors.extend(lanes.map(|lane| ((lane >> 8) - 1, lane as u8)));
+            self.basis.starts.push(self.basis.factors.len() as u32);
+        }
+        i
+    }
+
+    fn intern_long(&mut self, factors: &[(u16, u8)]) -> u32 {
+        let next = self.next_index();
+        let i = *self.long.entry(factors.to_vec()).or_insert(next);
         if i == next {
             self.basis.factors.extend_from_slice(factors);
             self.basis.starts.push(self.basis.factors.len() as u32);
@@ -80,17 +131,27 @@ impl BasisBuilder {
         i
     }
 
+    fn next_index(&self) -> u32 {
+        u32::try_from(self.basis.len()).expect("MonomialBasis: more than 2^32 monomials")
+    }
+
     /// The polynomials `polys` over this basis (their monomials interned).
     pub fn rebase<const C: usize>(&mut self, polys: [&KPoly; C]) -> BasisPolys<C> {
-        let mut out = BasisPolys { constant: polys.map(|p| p.constant), ends: [0; C], monomial: Vec::new(), coeffs: Vec::new() };
-        for (c, p) in polys.into_iter().enumerate() {
-            for (factors, g) in p.terms() {
-                out.monomial.push(self.intern(factors));
-                out.coeffs.push(g);
-            }
-            out.ends[c] = u32::try_from(out.coeffs.len()).expect("BasisPolys: more than 2^32 terms");
-        }
-        out
+        self.intern_all(UninternedPolys::new(polys))
+    }
+
+    /// The polynomials over this basis, from [`UninternedPolys`]: the same
+    /// as [`BasisBuilder::rebase`] of the polynomials they were made from.
+    pub fn intern_all<const C: usize>(&mut self, polys: UninternedPolys<C>) -> BasisPolys<C> {
+        let UninternedPolys { mut polys, keys } = polys;
+        polys.monomial = keys
+            .iter()
+            .map(|key| match key {
+                MonomialKey::Short(key) => self.intern_short(*key),
+                MonomialKey::Long(factors) => self.intern_long(factors),
+            })
+            .collect();
+        polys
     }
 
     pub fn finish(self) -> MonomialBasis {
@@ -224,7 +285,13 @@ mod tests {
         assert_eq!(first, (0..monomials.len() as u32).collect::<Vec<_>>(), "every monomial is new the first time");
         assert_eq!(again, first, "and found the second time");
         assert!(packed(&monomials[7]).is_none() && packed(&monomials[9]).is_none() && packed(&monomials[8]).is_some());
-        assert_eq!(b.finish().len(), monomials.len());
+        // The basis holds each monomial's factors as given (the short ones
+        // unpacked from their keys).
+        let basis = b.finish();
+        assert_eq!(basis.len(), monomials.len());
+        for (i, m) in monomials.iter().enumerate() {
+            assert_eq!(&basis.factors[basis.starts[i] as usize..basis.starts[i + 1] as usize], &m[..], "monomial {i}");
+        }
         // Values: 1.0 times each power in factor order.
         let mut b = BasisBuilder::new();
         for i in [0, 2, 4, 5, 9] {

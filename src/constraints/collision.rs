@@ -7,7 +7,7 @@
 //! `h(k) = −max_n (|n·(P(k) − c_O)| − d_n) < 0`, with its subgradient.
 //! Proof: `proofs/collision_constraints.md`.
 
-use crate::constraints::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
+use crate::constraints::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis, UninternedPolys};
 use crate::interval::round::{add_up, add_up_nonneg, mul_up_nonneg, sub_down};
 use crate::interval::Interval;
 use crate::reach::Occupancy;
@@ -843,7 +843,7 @@ impl CollisionSet {
         let occ: Vec<&Occupancy> = occupancies.into_iter().collect();
         // Each obstacle's generators and bounding box once, not per swept box.
         let prepared: Vec<([Vec3; 3], [Interval; 3])> = obstacles.iter().map(|ob| (ob.scaled_axes(), ob.bounding_box())).collect();
-        let kept: Vec<(&Occupancy, SharedCentre, Vec<CollisionConstraint>)> = occ
+        let kept: Vec<(SharedCentre, UninternedPolys<3>, Vec<CollisionConstraint>)> = occ
             .par_iter()
             .map_init(FacetScratch::default, |scratch, o| {
                 let hull = occupancy_hull(o);
@@ -851,14 +851,17 @@ impl CollisionSet {
                 near.peek()?;
                 let centre = std::sync::Arc::new(o.center.clone());
                 let cs: Vec<CollisionConstraint> = near.map(|(ob, (axes, _))| CollisionConstraint::build(o, centre.clone(), axes, ob.center, scratch)).collect();
-                Some((*o, centre, cs))
+                // The centre's basis terms but for their indices, here in
+                // parallel rather than in the serial interning below.
+                let in_basis = UninternedPolys::new([&o.center[0], &o.center[1], &o.center[2]]);
+                Some((centre, in_basis, cs))
             })
             .flatten()
             .collect();
         let mut builder = BasisBuilder::new();
         let groups = kept
             .into_iter()
-            .map(|(o, centre, cs)| CollisionGroup { centre, centre_in_basis: builder.rebase([&o.center[0], &o.center[1], &o.center[2]]), constraints: cs })
+            .map(|(centre, in_basis, cs)| CollisionGroup { centre, centre_in_basis: builder.intern_all(in_basis), constraints: cs })
             .collect::<Vec<_>>();
         CollisionSet { groups, basis: builder.finish(), max_index: std::sync::OnceLock::new() }
     }

@@ -8,7 +8,7 @@ pub mod contact;
 pub mod limits;
 mod word_hash;
 
-pub use basis::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis};
+pub use basis::{BasisBuilder, BasisPolys, BasisPolysList, MonomialBasis, UninternedPolys};
 pub use collision::{any_obstacle_overlapping, obstacles_overlapping, BoxObstacle, CollisionConstraint, CollisionGroup, CollisionSet, FacetWindow, MaxWork, SharedCentre};
 pub use contact::{k_factors, k_factors_into, Component, ContactConstraint, ContactKind, ContactValues, KPoly, KPolys, PowTable, FOLD_BELOW};
 pub use limits::{limit_constraints, LimitConstraint, LimitKind};
