@@ -201,6 +201,51 @@ pub fn integrate_step(
     Ok(rec)
 }
 
+/// Where a tracked segment stopped early: the simulation failed (a switch
+/// of the exact chain or a step), or the caller's step check stopped it.
+#[derive(Debug)]
+pub(crate) enum SegmentStop<E> {
+    Sim(crate::Error),
+    Step(E),
+}
+
+/// One segment of an executed chain: `plan` tracked from its local time
+/// `from` for `steps` steps of `dt` with `integrator`, each step's desired
+/// state enclosed exactly ([`ExactChain::at`]) and its record (local time)
+/// handed to `on_step`. Every segment after the first is a switch of the
+/// exact `chain`, even a continuation of the same plan: its local times
+/// restart at the float `from`, not at the exact time the last segment
+/// reached. `last` holds the plan last tracked and the local time it was
+/// left at; it is taken, and set again only when the segment completes.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn track_segment<E>(
+    ctrl: &RobustController<'_>,
+    true_params: &[BodyParams<Float>],
+    integrator: Integrator,
+    chain: &mut ExactChain,
+    last: &mut Option<(ExactPlan, Interval)>,
+    plan: &Plan,
+    from: f64,
+    steps: usize,
+    dt: f64,
+    q: &mut [f64],
+    qd: &mut [f64],
+    mut on_step: impl FnMut(StepRecord) -> std::result::Result<(), E>,
+) -> std::result::Result<(), SegmentStop<E>> {
+    let exact_plan = ExactPlan::new(plan);
+    if let Some((prev, end)) = last.take() {
+        chain.switch(&ctrl.bounds, &prev, end, &exact_plan, Interval::point(from)).map_err(SegmentStop::Sim)?;
+    }
+    let desired = |t: f64| plan.eval(t);
+    for s in 0..steps {
+        let exact = ExactChain::at(&exact_plan, from, s, dt);
+        let rec = integrate_step(integrator, ctrl, true_params, &desired, Some(&exact), from + s as f64 * dt, dt, q, qd).map_err(SegmentStop::Sim)?;
+        on_step(rec).map_err(SegmentStop::Step)?;
+    }
+    *last = Some((exact_plan, ExactChain::local_time(from, steps, dt)));
+    Ok(())
+}
+
 /// Simulate by RK4 from the chain's initial desired state (on the plan)
 /// until the last plan ends; `observe` sees every step.
 ///
@@ -222,18 +267,16 @@ pub fn simulate_chain(
         // Plan i is tracked for t_p (the last one to its end) from local time 0.
         let span = if i + 1 < plans.len() { t_p } else { plan.t_f };
         let steps = (span / dt).round() as usize;
-        let exact_plan = ExactPlan::new(plan);
-        if let Some((prev, end)) = &left {
-            chain.switch(&ctrl.bounds, prev, *end, &exact_plan, Interval::ZERO)?;
-        }
-        let desired = |t: f64| plan.eval(t);
-        for s in 0..steps {
-            let exact = ExactChain::at(&exact_plan, 0.0, s, dt);
-            let rec = integrate_step(Integrator::Rk4, ctrl, true_params, &desired, Some(&exact), s as f64 * dt, dt, &mut q, &mut qd)?;
+        let observed = track_segment(ctrl, true_params, Integrator::Rk4, &mut chain, &mut left, plan, 0.0, steps, dt, &mut q, &mut qd, |rec| {
             observe(&StepRecord { t: global as f64 * dt, ..rec });
             global += 1;
+            Ok::<(), std::convert::Infallible>(())
+        });
+        match observed {
+            Ok(()) => {}
+            Err(SegmentStop::Sim(e)) => return Err(e),
+            Err(SegmentStop::Step(never)) => match never {},
         }
-        left = Some((exact_plan, ExactChain::local_time(0.0, steps, dt)));
     }
     Ok(())
 }

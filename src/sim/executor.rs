@@ -4,7 +4,7 @@
 //! The integration step and the convergence test are in
 //! `tests/simulator.rs` (`simulator_integrators_converge_far_below_the_tracking_bound`).
 
-use super::closed_loop::{integrate_step, ExactChain, Integrator, StepRecord};
+use super::closed_loop::{track_segment, ExactChain, Integrator, SegmentStop, StepRecord};
 use crate::control::RobustController;
 use crate::interval::Interval;
 use crate::model::BodyParams;
@@ -61,36 +61,24 @@ impl Executor for Simulator<'_, '_> {
 impl Simulator<'_, '_> {
     fn execute_steps(&mut self, plan: &Plan, from: f64, to: f64) -> Result<(), (String, f64)> {
         let steps = ((to - from) / self.dt).round() as usize;
-        let desired = |t: f64| plan.eval(t);
         let eps_p = self.ctrl.bounds.eps_p;
-        // Every segment after the first is a switch of the exact chain, even
-        // a continuation of the same plan: its local times restart at the
-        // float `from`, not at the exact time the last segment reached.
-        let exact_plan = ExactPlan::new(plan);
-        if let Some((prev, end)) = self.last.take() {
-            if let Err(e) = self.chain.switch(&self.ctrl.bounds, &prev, end, &exact_plan, Interval::point(from)) {
-                return Err((format!("simulation: {}", e.message()), self.t));
-            }
-        }
-        for s in 0..steps {
-            let local = from + s as f64 * self.dt;
-            let exact = ExactChain::at(&exact_plan, from, s, self.dt);
-            let rec = match integrate_step(self.integrator, &self.ctrl, &self.params, &desired, Some(&exact), local, self.dt, &mut self.q, &mut self.qd) {
-                Ok(r) => r,
-                Err(e) => return Err((format!("simulation: {}", e.message()), self.t)),
-            };
-            let global = StepRecord { t: self.t, ..rec };
+        let Simulator { ctrl, params, dt, integrator, q, qd, t, monitor, record, records, worst_tracking_ratio, chain, last, .. } = self;
+        let tracked = track_segment(ctrl, params, *integrator, chain, last, plan, from, steps, *dt, q, qd, |rec| {
+            let global = StepRecord { t: *t, ..rec };
             let ratio = global.q.iter().zip(&global.q_des).map(|(a, b)| (a - b).abs() / eps_p).fold(0.0, f64::max);
-            self.worst_tracking_ratio = self.worst_tracking_ratio.max(ratio);
-            if let Some(kind) = (self.monitor)(&global) {
-                return Err((kind, self.t));
+            *worst_tracking_ratio = worst_tracking_ratio.max(ratio);
+            if let Some(kind) = monitor(&global) {
+                return Err((kind, *t));
             }
-            if self.record {
-                self.records.push(global);
+            if *record {
+                records.push(global);
             }
-            self.t += self.dt;
-        }
-        self.last = Some((exact_plan, ExactChain::local_time(from, steps, self.dt)));
-        Ok(())
+            *t += *dt;
+            Ok(())
+        });
+        tracked.map_err(|stop| match stop {
+            SegmentStop::Sim(e) => (format!("simulation: {}", e.message()), self.t),
+            SegmentStop::Step(violation) => violation,
+        })
     }
 }
