@@ -198,22 +198,45 @@ impl std::fmt::Debug for Facets {
 impl Facets {
     #[cfg(test)]
     fn from_rows(rows: &[(Vec3, f64)]) -> Self {
-        let (normals, offsets): (Vec<Vec3>, Vec<f64>) = rows.iter().copied().unzip();
-        Self::from_columns(&normals, &offsets)
+        let normals: Vec<Vec3> = rows.iter().map(|r| r.0).collect();
+        let mut columns = Self::normal_columns(&normals);
+        columns.extend(rows.iter().map(|r| r.1));
+        Self::from_columns(columns)
     }
 
-    /// The facets `(normals[i], offsets[i])`.
-    fn from_columns(normals: &[Vec3], offsets: &[f64]) -> Self {
-        assert_eq!(normals.len(), offsets.len(), "Facets: one offset per normal");
-        let len = normals.len();
-        let mut columns = Vec::with_capacity(4 * len);
+    /// The normals' `x`, `y` and `z` columns, one after the other, with room
+    /// for the offsets' column.
+    fn normal_columns(normals: &[Vec3]) -> Vec<f64> {
+        let mut columns = Vec::with_capacity(4 * normals.len());
         for c in 0..3 {
             columns.extend(normals.iter().map(|n| n[c]));
         }
-        columns.extend_from_slice(offsets);
+        columns
+    }
+
+    /// The facets of the normals with their offsets `d_n ≥ Σ_g |n·g|` for
+    /// the generators ([`facet_offsets_into`]).
+    fn new(normals: &[Vec3], gens: &[Vec3]) -> Self {
+        let len = normals.len();
+        let mut columns = Self::normal_columns(normals);
+        columns.resize(4 * len, 0.0);
+        let (xyz, d) = columns.split_at_mut(3 * len);
+        let (x, yz) = xyz.split_at(len);
+        let (y, z) = yz.split_at(len);
+        facet_offsets_into(x, y, z, gens, d);
+        Self::from_columns(columns)
+    }
+
+    /// The facets whose `n_x`, `n_y`, `n_z` and `d` columns these are.
+    fn from_columns(columns: Vec<f64>) -> Self {
+        assert_eq!(columns.len() % 4, 0, "Facets: four columns");
+        let len = columns.len() / 4;
+        let (x, rest) = columns.split_at(len);
+        let (y, rest) = rest.split_at(len);
+        let (z, offsets) = rest.split_at(len);
         // fl(x² + y² + z²) and its square root are within 5u of the exact
         // values (and of 1e-300 for underflow): the factor covers both.
-        let squares = normals.iter().fold(0.0, |m: f64, n| m.max(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+        let squares = (0..len).fold(0.0, |m: f64, i| m.max(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]));
         let normal_bound = squares.sqrt() * (1.0 + 1e-13) + 1e-300;
         let offset_bound = offsets.iter().filter(|d| d.is_finite()).fold(0.0, |m: f64, d| m.max(d.abs()));
         static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
@@ -310,25 +333,46 @@ fn hulls_meet(a: &[Interval; 3], b: &[Interval; 3]) -> bool {
 /// so [`dot_error_up`] of that product over all `3·|gens|` products covers
 /// the sum of the errors (proof `collision_constraints.md`, "Facet offsets").
 /// The inner loop is plain float arithmetic and an upward step, the same for
-/// every normal, so it is computed generator by generator over all normals.
+/// every normal, so it is computed generator by generator over all normals,
+/// which are given column by column (`x`, `y`, `z`) so that it runs in
+/// vector lanes; the offsets are written into `d`.
 ///
 /// # Panics
-/// If a normal or a generator is not finite.
+/// If a normal or a generator is not finite, or the columns and `d` differ
+/// in length.
 #[track_caller]
-fn facet_offsets_into(normals: &[Vec3], gens: &[Vec3], d: &mut Vec<f64>) {
-    use crate::interval::round::{dot_error_up, mul_up_nonneg};
-    assert!(normals.iter().chain(gens).flatten().all(|x| x.is_finite()), "collision facets: a non-finite normal or generator");
-    let l1 = gens.iter().flatten().fold(0.0, |acc, x| add_up_nonneg(acc, x.abs()));
-    d.clear();
-    d.resize(normals.len(), 0.0);
+fn facet_offsets_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f64]) {
+    use crate::interval::round::{mul_up_nonneg, DotError};
+    let len = d.len();
+    assert!(x.len() == len && y.len() == len && z.len() == len, "collision facets: columns of unequal length");
+    assert!(x.iter().chain(y).chain(z).chain(gens.iter().flatten()).all(|v| v.is_finite()), "collision facets: a non-finite normal or generator");
+    let l1 = gens.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
+    d.fill(0.0);
     for g in gens {
-        for (dn, n) in d.iter_mut().zip(normals) {
-            *dn = add_up_nonneg(*dn, (n[0] * g[0] + n[1] * g[1] + n[2] * g[2]).abs());
+        // Along an axis (the merged generators come first) the float dot
+        // product is one product plus two signed zeros: `|fl(n_c a)|`,
+        // which is `fl(|n_c| a)` (rounding to nearest is symmetric).
+        let zeros = g.map(|v| v == 0.0);
+        let axis = match zeros {
+            [false, true, true] => Some((x, g[0])),
+            [true, false, true] => Some((y, g[1])),
+            [true, true, false] => Some((z, g[2])),
+            _ => None,
+        };
+        if let Some((column, a)) = axis {
+            for i in 0..len {
+                d[i] = add_up_nonneg(d[i], column[i].abs() * a.abs());
+            }
+            continue;
+        }
+        for i in 0..len {
+            d[i] = add_up_nonneg(d[i], (x[i] * g[0] + y[i] * g[1] + z[i] * g[2]).abs());
         }
     }
-    for (dn, n) in d.iter_mut().zip(normals) {
-        let n_max = n[0].abs().max(n[1].abs()).max(n[2].abs());
-        *dn = add_up_nonneg(*dn, dot_error_up(mul_up_nonneg(n_max, l1), 3, 3 * gens.len()));
+    let error = DotError::new(3, 3 * gens.len());
+    for i in 0..len {
+        let n_max = x[i].abs().max(y[i].abs()).max(z[i].abs());
+        d[i] = add_up_nonneg(d[i], error.of(mul_up_nonneg(n_max, l1)));
     }
 }
 
@@ -370,8 +414,7 @@ fn merged_generators_into<'a>(gens: impl Iterator<Item = &'a Vec3> + Clone, out:
 struct FacetScratch {
     gens: Vec<Vec3>,
     normals: Vec<Vec3>,
-    seen: std::collections::HashSet<[u64; 3], crate::constraints::word_hash::BuildWordHasher>,
-    offsets: Vec<f64>,
+    seen: crate::constraints::word_hash::KeySet3,
 }
 
 fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
@@ -562,7 +605,7 @@ impl CollisionConstraint {
     /// [`CollisionConstraint::new`] with the centre already shared and the
     /// obstacle's generators already formed.
     fn build(occ: &Occupancy, occupancy_center: SharedCentre, obstacle_axes: &[Vec3; 3], obstacle_center: Vec3, scratch: &mut FacetScratch) -> Self {
-        let FacetScratch { gens, normals, seen, offsets } = scratch;
+        let FacetScratch { gens, normals, seen } = scratch;
         merged_generators_into(obstacle_axes.iter().chain(&occ.generators), gens);
         normals.clear();
         for i in 0..gens.len() {
@@ -576,8 +619,7 @@ impl CollisionConstraint {
         }
         // Axis directions too (exact for degenerate generator sets).
         normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        seen.clear();
-        seen.reserve(normals.len());
+        seen.clear(normals.len());
         normals.retain(|n| {
             // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
             let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
@@ -589,9 +631,9 @@ impl CollisionConstraint {
             let is_axis = |n: &Vec3| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0;
             normals.iter().position(is_axis).expect("every axis is a stored normal")
         });
-        facet_offsets_into(normals, gens, offsets);
-        let axis_offsets = axes.map(|i| offsets[i]);
-        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center, obstacle_center, facets: Facets::from_columns(normals, offsets), axis_offsets }
+        let facets = Facets::new(normals, gens);
+        let axis_offsets = axes.map(|i| facets.get(i).1);
+        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center, obstacle_center, facets, axis_offsets }
     }
 
     /// `h(k)` and a subgradient (floating point, for the optimiser): negative
@@ -1300,6 +1342,50 @@ mod tests {
         assert!(directions == 22_000 && merged_away > 1_000, "{directions}, {merged_away}");
     }
 
+    /// The offsets are those of the plain loop (every generator's full dot
+    /// product, summed upward), bit for bit, though generators along an axis
+    /// take one product: random normals, axis generators of both signs with
+    /// zeros of both signs beside them, and others, subnormals included.
+    #[test]
+    fn facet_offsets_of_axis_generators_are_the_plain_dot_products() {
+        use crate::interval::round::{dot_error_up, mul_up_nonneg};
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let (mut compared, mut on_axis) = (0usize, 0usize);
+        for _ in 0..2_000 {
+            let pick = |r: &mut rand_chacha::ChaCha8Rng| match r.gen_range(0..8) {
+                0 => 5e-324,
+                1 => r.gen_range(-1e-300..1e-300),
+                _ => r.gen_range(-1.0..1.0),
+            };
+            let normals: Vec<Vec3> = (0..r.gen_range(1..40)).map(|_| std::array::from_fn(|_| pick(&mut r))).collect();
+            let gens: Vec<Vec3> = (0..r.gen_range(0..14))
+                .map(|_| {
+                    let mut g: Vec3 = std::array::from_fn(|_| pick(&mut r));
+                    if r.gen_bool(0.5) {
+                        let c = r.gen_range(0..3);
+                        g = std::array::from_fn(|i| if i == c { g[i] } else if r.gen_bool(0.5) { 0.0 } else { -0.0 });
+                    }
+                    g
+                })
+                .collect();
+            on_axis += gens.iter().filter(|g| g.iter().filter(|&&v| v == 0.0).count() == 2).count();
+            let columns = Facets::normal_columns(&normals);
+            let (x, yz) = columns.split_at(normals.len());
+            let (y, z) = yz.split_at(normals.len());
+            let mut d = vec![f64::NAN; normals.len()];
+            facet_offsets_into(x, y, z, &gens, &mut d);
+            let l1 = gens.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
+            for (n, got) in normals.iter().zip(&d) {
+                let plain = gens.iter().fold(0.0, |acc, g| add_up_nonneg(acc, (n[0] * g[0] + n[1] * g[1] + n[2] * g[2]).abs()));
+                let n_max = n[0].abs().max(n[1].abs()).max(n[2].abs());
+                let want = add_up_nonneg(plain, dot_error_up(mul_up_nonneg(n_max, l1), 3, 3 * gens.len()));
+                assert_eq!(got.to_bits(), want.to_bits(), "normal {n:?}, generators {gens:?}");
+                compared += 1;
+            }
+        }
+        assert!(compared > 30_000 && on_axis > 5_000, "{compared}, {on_axis}");
+    }
+
     /// Every offset is at least the exact `Σ_g |n·g|` (dyadic arithmetic),
     /// and at most a hair above it: random normals and generators with
     /// zeros, subnormals and tiny values, and generators nearly orthogonal
@@ -1324,8 +1410,11 @@ mod tests {
                 gens.push(cross(n, &w));
                 orthogonal += 1;
             }
-            let mut d = vec![f64::NAN; 3];
-            facet_offsets_into(&normals, &gens, &mut d);
+            let columns = Facets::normal_columns(&normals);
+            let (x, yz) = columns.split_at(normals.len());
+            let (y, z) = yz.split_at(normals.len());
+            let mut d = vec![f64::NAN; normals.len()];
+            facet_offsets_into(x, y, z, &gens, &mut d);
             for (n, got) in normals.iter().zip(&d) {
                 let exact = gens.iter().fold(Dy::zero(), |acc, g| acc.add(&(0..3).fold(Dy::zero(), |dot, c| dot.add(&Dy::from_f64(n[c]).mul(&Dy::from_f64(g[c])))).abs()));
                 assert!(exact.le(&Dy::from_f64(*got)), "normal {n:?}, generators {gens:?}: {got} below the exact sum {}", exact.approx());

@@ -43,16 +43,18 @@ fn step_down(x: f64) -> f64 {
 
 /// [`step_up`] for `x ≥ 0` (including `−0`): there the float after `x` is
 /// the next bit pattern of `|x|`, so one mask, one add and one compare do
-/// (`+∞` and NaN are kept). Bit for bit `f64::next_up` on `x ≥ −0`; on a
+/// (`±∞` and NaN are kept). Bit for bit `f64::next_up` on `x ≥ −0`; on a
 /// negative `x` it gives `next_up(|x|) > x`, still an upper bound, only loose.
+/// The compare is of floats (`|x| < ∞`, false for NaN), not of the bits:
+/// baseline x86-64 has no 64-bit integer compare in its vector unit, so
+/// only this form runs in vector lanes when a loop of sums is vectorised.
 #[inline(always)]
 fn step_up_nonneg(x: f64) -> f64 {
-    const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
-    let b = x.to_bits() & !(1u64 << 63);
-    if b >= INF_BITS {
-        x
+    let a = x.abs();
+    if a < f64::INFINITY {
+        f64::from_bits(a.to_bits() + 1)
     } else {
-        f64::from_bits(b + 1)
+        x
     }
 }
 
@@ -335,5 +337,24 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 300_000, "only {checked} pairs checked");
+    }
+
+    /// The magnitude step is the next bit pattern of `|x|` for every finite
+    /// `x` and keeps `±∞` and NaN: on every sign, subnormals and random bits.
+    #[test]
+    fn step_up_nonneg_is_the_next_pattern_of_the_magnitude() {
+        use super::step_up_nonneg;
+        let special = [0.0, -0.0, f64::from_bits(1), -f64::from_bits(1), f64::MIN_POSITIVE, f64::MAX, -f64::MAX, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN, 1.0, -1.0];
+        let mut next = crate::test_rng::xorshift64(0x9E37_79B9_7F4A_7C15);
+        let mut checked = 0;
+        for x in special.into_iter().chain(std::iter::repeat_with(|| f64::from_bits(next())).take(1_000_000)) {
+            let want = if x.is_finite() { f64::from_bits(x.abs().to_bits() + 1) } else { x };
+            assert_eq!(step_up_nonneg(x).to_bits(), want.to_bits(), "{x:e}");
+            if x >= 0.0 {
+                assert_eq!(step_up_nonneg(x).to_bits(), x.next_up().to_bits(), "{x:e}");
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 1_000_000 + special.len());
     }
 }
