@@ -588,14 +588,7 @@ impl CollisionConstraint {
     /// The constraint, or `None` when the occupancy's bounding box over all
     /// `k` already misses the obstacle's (then every plan is free of it).
     pub fn relevant(occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
-        Self::relevant_within(&occupancy_hull(occ), occ, obstacle)
-    }
-
-    /// [`CollisionConstraint::relevant`] with the occupancy's
-    /// [`occupancy_hull`] computed once for all obstacles.
-    fn relevant_within(hull: &[Interval; 3], occ: &Occupancy, obstacle: &BoxObstacle) -> Option<Self> {
-        let ob = obstacle.bounding_box();
-        hulls_meet(hull, &ob).then(|| Self::new(occ, obstacle))
+        hulls_meet(&occupancy_hull(occ), &obstacle.bounding_box()).then(|| Self::new(occ, obstacle))
     }
 
     pub fn new(occ: &Occupancy, obstacle: &BoxObstacle) -> Self {
