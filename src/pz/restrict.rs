@@ -115,32 +115,35 @@ impl<const N: usize> Pz<N> {
         // The sums are plain floats, in the order the terms arrive; their
         // errors are bounded in aggregate below.
         let mut center = self.center;
-        // Entries are numbered in order of first arrival, so each first
-        // arrival is the next one pushed.
-        let mut coeffs: Vec<[f64; N]> = Vec::with_capacity(entries);
+        // Every entry's first term is written, the later ones added, in the
+        // order they arrive (the coefficients are written in place, so that
+        // the sums stay in registers).
+        let mut coeffs: Vec<[f64; N]> = vec![[0.0; N]; entries];
         let mut next = targets.iter();
-        for i in 0..self.len() {
+        for (i, g) in self.coeffs.iter().enumerate() {
             let a = lane(self.row(i), l) as usize;
-            let g = self.coeffs[i];
-            for &f in &mids[a] {
-                let term: [f64; N] = std::array::from_fn(|k| g[k] * f);
-                match *next.next().expect("one target per expanded term") {
-                    None => (0..N).for_each(|k| center[k] += term[k]),
+            // `zip` asks `next` only while `mids[a]` has a factor.
+            for (&f, target) in mids[a].iter().zip(next.by_ref()) {
+                match *target {
+                    None => (0..N).for_each(|k| center[k] += g[k] * f),
                     Some((e, true)) => {
-                        debug_assert_eq!(e as usize, coeffs.len(), "first arrivals in order");
-                        coeffs.push(term)
+                        let out = &mut coeffs[e as usize];
+                        (0..N).for_each(|k| out[k] = g[k] * f);
                     }
-                    Some((e, false)) => (0..N).for_each(|k| coeffs[e as usize][k] += term[k]),
+                    Some((e, false)) => {
+                        let out = &mut coeffs[e as usize];
+                        (0..N).for_each(|k| out[k] += g[k] * f);
+                    }
                 }
             }
         }
+        debug_assert!(next.next().is_none(), "one target per expanded term");
         // An output sums at most `max_a + 1` terms from monomials that differ
         // only in lane `v`, one product each, and the centre also the old
         // centre: every term goes through at most `max_a + 3` operations.
         let products: usize = targets.len();
         let error = DotError::new(max_a + 3, products);
         let rem: [f64; N] = std::array::from_fn(|k| add_up_nonneg(add_up_nonneg(self.rem[k], rad_err[k]), error.of(mags[k])));
-        debug_assert_eq!(coeffs.len(), entries);
         Pz::from_parts(self.vars.clone(), center, rows.to_vec(), coeffs, rem).prune()
     }
 }

@@ -45,7 +45,7 @@ fn flat(m: &Mat3) -> [f64; 9] {
 }
 
 /// Split a 3-vector PZ into its `k`-only polynomial centre and `k`-free generators.
-fn split(p: &Pz<3>, n_joints: usize, gens: &mut Vec<Vec3>) -> [KPoly; 3] {
+fn split(p: &Pz<3>, n_joints: usize, gens: &mut GeneratorBoxing) -> [KPoly; 3] {
     let mut centre: [KPoly; 3] = std::array::from_fn(|c| KPoly::constant(p.center()[c]));
     // Per coordinate, k-terms below `CENTRE_FOLD_BELOW` m are summed into one
     // axis generator: the optimiser evaluates far fewer terms.
@@ -90,33 +90,6 @@ fn descending_key(x: f64) -> u64 {
     // total_cmp's order on the bits: flip all bits of negatives, the sign bit of the rest.
     let ascending = if b >> 63 == 1 { !b } else { b | (1 << 63) };
     !ascending
-}
-
-/// Indices of the `keep` largest generators by `|g|₁`, largest first, ties
-/// in their original order (the order of a stable sort by decreasing size).
-/// A swept box collects hundreds of generators and keeps a dozen, so one
-/// pass keeps the best so far in a short sorted list: most generators are
-/// rejected by one comparison with its last entry.
-fn largest(gens: &[Vec3], keep: usize) -> Vec<u32> {
-    if keep == 0 {
-        return Vec::new();
-    }
-    // (size key, index) pairs are distinct and ordered as the stable sort
-    // by decreasing size orders them, so the `keep` smallest pairs, sorted,
-    // are its first `keep` entries.
-    let mut top: Vec<(u64, u32)> = Vec::with_capacity(keep + 1);
-    for (i, g) in gens.iter().enumerate() {
-        let pair = (descending_key(g[0].abs() + g[1].abs() + g[2].abs()), i as u32);
-        if top.len() == keep {
-            if pair >= top[keep - 1] {
-                continue;
-            }
-            top.pop();
-        }
-        let at = top.partition_point(|q| *q < pair);
-        top.insert(at, pair);
-    }
-    top.into_iter().map(|(_, i)| i).collect()
 }
 
 /// The pose-chain frame of every collision box that is wanted (`needed`
@@ -261,8 +234,7 @@ fn box_centre(pose: &(Pz<3>, Pz<9>), b: &CollisionBox) -> Pz<3> {
 
 /// The swept box of `b` from its centre `p + R c_b` and its frame's `R`.
 fn swept_box(model: &Model, b: &CollisionBox, centre_pz: &Pz<3>, rb: &Pz<9>, interval: usize, max_generators: usize) -> Occupancy {
-    // Room for every generator pushed below and the three of the rounding.
-    let mut gens = Vec::with_capacity(centre_pz.len() + 3 + 3 * (rb.len() + 4) + 3);
+    let mut gens = GeneratorBoxing::new(max_generators);
     let centre = split(centre_pz, model.dof(), &mut gens);
     for c in 0..3 {
         let h = b.half_extents[c];
@@ -272,10 +244,7 @@ fn swept_box(model: &Model, b: &CollisionBox, centre_pz: &Pz<3>, rb: &Pz<9>, int
         // Column c of R: entries (0,c), (1,c), (2,c).
         let col_c = [rb.center()[c], rb.center()[3 + c], rb.center()[6 + c]];
         gens.push(col_c.map(|x| h * x));
-        for i in 0..rb.len() {
-            let g = rb.coeff(i);
-            gens.push([g[c], g[3 + c], g[6 + c]].map(|x| h * x));
-        }
+        gens.extend(rb.coeffs.iter().map(|g| [h * g[c], h * g[3 + c], h * g[6 + c]]));
         let rem = rb.remainder();
         for (row, rr) in [rem[c], rem[3 + c], rem[6 + c]].iter().enumerate() {
             if *rr > 0.0 {
@@ -285,49 +254,125 @@ fn swept_box(model: &Model, b: &CollisionBox, centre_pz: &Pz<3>, rb: &Pz<9>, int
             }
         }
     }
-    Occupancy { link: b.link.clone(), interval, center: centre, generators: with_rounding_boxed(&gens, max_generators) }
+    Occupancy { link: b.link.clone(), interval, center: centre, generators: gens.finish() }
 }
 
-/// The products `h·x` that formed `gens` were rounded (error at most
+/// [`GeneratorBoxing`] of `gens` in order.
+#[cfg(test)]
+fn with_rounding_boxed(gens: &[Vec3], max: usize) -> Vec<Vec3> {
+    let mut boxing = GeneratorBoxing::new(max);
+    gens.iter().for_each(|&g| boxing.push(g));
+    boxing.finish()
+}
+
+/// A swept box's generators as they are formed, at most `max` kept.
+///
+/// The products `h·x` that formed them were rounded (error at most
 /// `2u|fl(h x)|` per entry, or `2^-1075` where the product underflows): an
 /// axis box of the summed errors covers them (a perturbed generator alone
-/// would not contain the exact one). One pass sums `|g_c|` per axis in
-/// round-to-nearest, bounded by [`nonneg_sum_up`]. With no more than `max`
-/// generators the errors are three generators of their own; otherwise the
-/// `max − 3` largest are kept and the rest are boxed: three axis generators
-/// of half-width `Σ_rest |g_c|`, bounded as the total less a lower bound of
-/// the kept ones' sum, plus the errors.
-fn with_rounding_boxed(gens: &[Vec3], max: usize) -> Vec<Vec3> {
-    use crate::interval::round::{add_down, nonneg_sum_up, sub_up, underflow_up, UNIT_ROUNDOFF};
-    let (mut s0, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
-    for g in gens {
-        s0 += g[0].abs();
-        s1 += g[1].abs();
-        s2 += g[2].abs();
+/// would not contain the exact one). The sums of `|g_c|` per axis are plain
+/// floats in arrival order, bounded by [`nonneg_sum_up`]. With no more than
+/// `max` generators the errors are three generators of their own; otherwise
+/// the `max − 3` largest by `|g|₁` are kept (ties in arrival order, as a
+/// stable sort by decreasing size orders them) and the rest are boxed: three
+/// axis generators of half-width `Σ_rest |g_c|`, bounded as the total less
+/// a lower bound of the kept ones' sum, plus the errors.
+///
+/// A swept box forms hundreds of generators and keeps a dozen, so none is
+/// stored but the first `max` and the largest so far, in a short sorted list
+/// that rejects most with one comparison; the sums run in the same pass,
+/// where their dependency chains overlap with the rest of the work.
+///
+/// [`nonneg_sum_up`]: crate::interval::round::nonneg_sum_up
+struct GeneratorBoxing {
+    max: usize,
+    keep: usize,
+    count: usize,
+    sums: [f64; 3],
+    /// The first `max` generators: all of them when no more come.
+    first: Vec<Vec3>,
+    /// The `keep` largest so far as (size key, arrival index, generator),
+    /// ascending by key and index: the (key, index) pairs are distinct and
+    /// ordered as the stable sort by decreasing size orders them.
+    top: Vec<(u64, u32, Vec3)>,
+}
+
+impl GeneratorBoxing {
+    fn new(max: usize) -> Self {
+        // When generators are boxed there are more than `max − 3` of them,
+        // so `max − 3` are kept.
+        let keep = max.saturating_sub(3);
+        GeneratorBoxing { max, keep, count: 0, sums: [0.0; 3], first: Vec::with_capacity(max.min(64)), top: Vec::with_capacity(keep.min(64) + 1) }
     }
-    let total = [s0, s1, s2].map(|s| nonneg_sum_up(s, gens.len()));
-    let under = underflow_up(3 * gens.len());
-    let error: [f64; 3] = std::array::from_fn(|c| if gens.is_empty() { 0.0 } else { add_up(mul_up_nonneg(2.0 * UNIT_ROUNDOFF, total[c]), under) });
-    let axis = |c: usize, x: f64| {
-        let mut e = [0.0; 3];
-        e[c] = x;
-        e
-    };
-    if gens.len() + error.iter().filter(|&&e| e > 0.0).count() <= max {
-        let mut out = gens.to_vec();
-        out.extend((0..3).filter(|&c| error[c] > 0.0).map(|c| axis(c, error[c])));
-        return out;
+
+    #[inline]
+    fn push(&mut self, g: Vec3) {
+        self.extend(std::iter::once(g));
     }
-    let kept = largest(gens, max.saturating_sub(3).min(gens.len()));
-    let mut out: Vec<Vec3> = kept.iter().map(|&i| gens[i as usize]).collect();
-    for c in 0..3 {
-        let kept_down = out.iter().fold(0.0, |acc, g| add_down(acc, g[c].abs()));
-        // An infinite total (an overflowed generator) boxes to the whole
-        // axis; `∞ − ∞` would be NaN.
-        let rest = if total[c].is_finite() { sub_up(total[c], kept_down) } else { f64::INFINITY };
-        out.push(axis(c, add_up_nonneg(rest, error[c])));
+
+    /// [`GeneratorBoxing::push`] of each, in two passes over `gens`: the
+    /// sums alone (a loop without calls keeps them in registers, where their
+    /// dependency chains are shortest), then the count and the list. The
+    /// arrival index only grows, so a full list rejects a generator exactly
+    /// when its key is no smaller than the last entry's.
+    #[inline]
+    fn extend(&mut self, gens: impl Iterator<Item = Vec3> + Clone) {
+        let mut sums = self.sums;
+        for g in gens.clone() {
+            for c in 0..3 {
+                sums[c] += g[c].abs();
+            }
+        }
+        self.sums = sums;
+        let worst = |top: &[(u64, u32, Vec3)], keep: usize| if top.len() < keep { u64::MAX } else { top.last().map_or(0, |t| t.0) };
+        let mut bar = worst(&self.top, self.keep);
+        let mut count = self.count;
+        for g in gens {
+            if count < self.max {
+                self.first.push(g);
+            }
+            // A sum of magnitudes is never negative, so its key is below
+            // `u64::MAX`: a list that is not full takes every generator.
+            let key = descending_key(g[0].abs() + g[1].abs() + g[2].abs());
+            if key < bar {
+                if self.top.len() == self.keep {
+                    self.top.pop();
+                }
+                let at = self.top.partition_point(|q| q.0 <= key);
+                self.top.insert(at, (key, count as u32, g));
+                bar = worst(&self.top, self.keep);
+            }
+            count += 1;
+        }
+        self.count = count;
     }
-    out
+
+    fn finish(self) -> Vec<Vec3> {
+        use crate::interval::round::{add_down, nonneg_sum_up, sub_up, underflow_up, UNIT_ROUNDOFF};
+        let n = self.count;
+        let total = self.sums.map(|s| nonneg_sum_up(s, n));
+        let under = underflow_up(3 * n);
+        let error: [f64; 3] = std::array::from_fn(|c| if n == 0 { 0.0 } else { add_up(mul_up_nonneg(2.0 * UNIT_ROUNDOFF, total[c]), under) });
+        let axis = |c: usize, x: f64| {
+            let mut e = [0.0; 3];
+            e[c] = x;
+            e
+        };
+        if n + error.iter().filter(|&&e| e > 0.0).count() <= self.max {
+            let mut out = self.first;
+            out.extend((0..3).filter(|&c| error[c] > 0.0).map(|c| axis(c, error[c])));
+            return out;
+        }
+        let mut out: Vec<Vec3> = self.top.into_iter().map(|(_, _, g)| g).collect();
+        for c in 0..3 {
+            let kept_down = out.iter().fold(0.0, |acc, g| add_down(acc, g[c].abs()));
+            // An infinite total (an overflowed generator) boxes to the whole
+            // axis; `∞ − ∞` would be NaN.
+            let rest = if total[c].is_finite() { sub_up(total[c], kept_down) } else { f64::INFINITY };
+            out.push(axis(c, add_up_nonneg(rest, error[c])));
+        }
+        out
+    }
 }
 
 #[cfg(test)]
