@@ -11,7 +11,8 @@
 //! `ALONE=1` times `forward_occupancy` instead, the same sets without the
 //! mismatch and Coriolis bounds; `AMONG=1` then times it among the
 //! benchmark's 10 obstacles, and the collision set built from it, apart,
-//! with a digest of the set's facets).
+//! with a digest of the set's facets; `SETS=m` then builds the set m more
+//! times, for instruction counts per build).
 
 // The binary's allocator, as in the benchmarks.
 #[global_allocator]
@@ -111,6 +112,15 @@ fn main() {
             facet_digest = 0xcbf2_9ce4_8422_2325;
             for (nrm, d) in set.groups().iter().flat_map(|g| &g.constraints).flat_map(|c| c.facets()) {
                 nrm.iter().chain([&d]).for_each(|x| facet_digest = (facet_digest ^ x.to_bits()).wrapping_mul(0x100_0000_01b3));
+            }
+        }
+        // `SETS=m` builds the set m more times from one occupancy: the
+        // difference of two runs' instruction totals over the difference of
+        // their m is one build's count, free of the rest.
+        if let Some(extra) = env("SETS") {
+            let occ = forward_occupancy(&model, &start, &s, &tb, Some(&obstacles)).unwrap();
+            for _ in 0..extra {
+                std::hint::black_box(CollisionSet::new(occ.iter().flatten(), &obstacles));
             }
         }
         occ_ms.sort_by(f64::total_cmp);

@@ -234,11 +234,23 @@ impl Facets {
         let (x, rest) = columns.split_at(len);
         let (y, rest) = rest.split_at(len);
         let (z, offsets) = rest.split_at(len);
-        // fl(x² + y² + z²) and its square root are within 5u of the exact
-        // values (and of 1e-300 for underflow): the factor covers both.
-        let squares = (0..len).fold(0.0, |m: f64, i| m.max(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]));
-        let normal_bound = squares.sqrt() * (1.0 + 1e-13) + 1e-300;
         let offset_bound = offsets.iter().filter(|d| d.is_finite()).fold(0.0, |m: f64, d| m.max(d.abs()));
+        let normal_bound = Self::normal_bound(x, y, z);
+        Self::with_bounds(columns, normal_bound, offset_bound)
+    }
+
+    /// `≥ ‖n‖₂` of every normal of these columns: `fl(x² + y² + z²)` and
+    /// its square root are within `5u` of the exact values (and of `1e-300`
+    /// for underflow), which the factor covers.
+    fn normal_bound(x: &[f64], y: &[f64], z: &[f64]) -> f64 {
+        let squares = (0..x.len()).fold(0.0, |m: f64, i| m.max(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]));
+        squares.sqrt() * (1.0 + 1e-13) + 1e-300
+    }
+
+    /// The facets of these columns with their bounds already known.
+    fn with_bounds(columns: Vec<f64>, normal_bound: f64, offset_bound: f64) -> Self {
+        assert_eq!(columns.len() % 4, 0, "Facets: four columns");
+        let len = columns.len() / 4;
         static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         Facets { id, len, columns, normal_bound, offset_bound }
@@ -342,12 +354,22 @@ fn hulls_meet(a: &[Interval; 3], b: &[Interval; 3]) -> bool {
 /// in length.
 #[track_caller]
 fn facet_offsets_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f64]) {
-    use crate::interval::round::{mul_up_nonneg, DotError};
+    let l1 = gens.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
+    d.fill(0.0);
+    add_abs_dots_into(x, y, z, gens, d);
+    add_dot_error_into(x, y, z, l1, gens.len(), d);
+}
+
+/// The loop of [`facet_offsets_into`]: each `|fl(n·g)|` added to `d`
+/// (rounded up), generator by generator over all normals.
+///
+/// # Panics
+/// As [`facet_offsets_into`].
+#[track_caller]
+fn add_abs_dots_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f64]) {
     let len = d.len();
     assert!(x.len() == len && y.len() == len && z.len() == len, "collision facets: columns of unequal length");
     assert!(x.iter().chain(y).chain(z).chain(gens.iter().flatten()).all(|v| v.is_finite()), "collision facets: a non-finite normal or generator");
-    let l1 = gens.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
-    d.fill(0.0);
     for g in gens {
         // Along an axis (the merged generators come first) the float dot
         // product is one product plus two signed zeros: `|fl(n_c a)|`,
@@ -369,10 +391,170 @@ fn facet_offsets_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f
             d[i] = add_up_nonneg(d[i], (x[i] * g[0] + y[i] * g[1] + z[i] * g[2]).abs());
         }
     }
-    let error = DotError::new(3, 3 * gens.len());
-    for i in 0..len {
+}
+
+/// The error term of [`facet_offsets_into`] added to `d`: the rounding of
+/// `count` dot products over generators whose absolute entries sum to at
+/// most `l1`.
+fn add_dot_error_into(x: &[f64], y: &[f64], z: &[f64], l1: f64, count: usize, d: &mut [f64]) {
+    use crate::interval::round::{mul_up_nonneg, DotError};
+    let error = DotError::new(3, 3 * count);
+    for i in 0..d.len() {
         let n_max = x[i].abs().max(y[i].abs()).max(z[i].abs());
         d[i] = add_up_nonneg(d[i], error.of(mul_up_nonneg(n_max, l1)));
+    }
+}
+
+/// The unit normals of the generator pairs' cross products (those not
+/// nearly parallel), and the coordinate axes, written into `normals`
+/// without a normal equal to an earlier one up to sign and signed zeros;
+/// returns where each axis is stored.
+fn facet_normals_into(gens: &[Vec3], normals: &mut Vec<Vec3>, seen: &mut crate::constraints::word_hash::KeySet3) -> [usize; 3] {
+    normals.clear();
+    for i in 0..gens.len() {
+        for j in i + 1..gens.len() {
+            let c = cross(&gens[i], &gens[j]);
+            let norm = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            if norm > 1e-12 * (1.0 + gens[i].iter().chain(&gens[j]).fold(0.0f64, |m, x| m.max(x.abs()))) {
+                normals.push(c.map(|x| x / norm));
+            }
+        }
+    }
+    // Axis directions too (exact for degenerate generator sets).
+    normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    seen.clear(normals.len());
+    normals.retain(|n| {
+        // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
+        let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
+        seen.insert(n.map(|x| (sign * x + 0.0).to_bits()))
+    });
+    // The axes were appended, so each is stored, or an earlier normal
+    // equal to it up to sign and signed zeros is.
+    std::array::from_fn(|c| {
+        let is_axis = |n: &Vec3| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0;
+        normals.iter().position(is_axis).expect("every axis is a stored normal")
+    })
+}
+
+/// Per coordinate axis, the upward sum of `|a|` over the generators
+/// `a e_c` along it, or `None` if a generator has two non-zero entries or a
+/// non-finite one (zero generators add nothing).
+fn axis_lengths<'a>(gens: impl IntoIterator<Item = &'a Vec3>) -> Option<[f64; 3]> {
+    let mut lengths = [0.0f64; 3];
+    for g in gens {
+        match on_axis(g)? {
+            Some(c) => lengths[c] = add_up_nonneg(lengths[c], g[c].abs()),
+            None => {}
+        }
+    }
+    Some(lengths)
+}
+
+/// The axis a generator lies on, `Some(None)` for a zero one, `None` for
+/// any other (a non-finite entry is kept as it is, and refused later).
+fn on_axis(g: &Vec3) -> Option<Option<usize>> {
+    match g.iter().filter(|&&x| x != 0.0).count() {
+        0 => Some(None),
+        1 if g.iter().all(|x| x.is_finite()) => Some(g.iter().position(|&x| x != 0.0)),
+        _ => None,
+    }
+}
+
+/// A swept box's facet normals and the part of their offsets that its own
+/// generators off the axes give, formed once for all its obstacles whose
+/// generators lie on the coordinate axes (every axis-aligned box): the
+/// buffered zonotope of such an obstacle differs from another's only in
+/// the lengths of its three axis generators, and the normals are formed
+/// with unit axes, so they are the same for each (proof
+/// `collision_constraints.md`, "Normals shared by a swept box's obstacles").
+struct BoxFacets {
+    /// The normals' `x`, `y` and `z` columns ([`Facets::normal_columns`]).
+    columns: Vec<f64>,
+    len: usize,
+    /// Where each coordinate axis is among the normals.
+    axes: [usize; 3],
+    /// `Σ |fl(n·g)|` (rounded up) over the box's generators off the axes.
+    partial: Vec<f64>,
+    /// The box's own axis generators' lengths (summed per axis, rounded up).
+    own_axis: [f64; 3],
+    /// `≥ Σ_g ‖g‖₁` over the generators off the axes, and their count.
+    off_l1: f64,
+    off_count: usize,
+    /// The largest `|n_i|` of every normal, and `≥ ‖n‖₂` of every normal
+    /// ([`Facets::normal_bound`]).
+    n_max: f64,
+    normal_bound: f64,
+}
+
+impl BoxFacets {
+    fn new(occ: &Occupancy, scratch: &mut FacetScratch) -> Self {
+        let FacetScratch { gens, normals, seen } = scratch;
+        gens.clear();
+        gens.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        let mut own_axis = [0.0f64; 3];
+        for g in &occ.generators {
+            match on_axis(g) {
+                Some(Some(c)) => own_axis[c] = add_up_nonneg(own_axis[c], g[c].abs()),
+                Some(None) => {}
+                None => gens.push(*g),
+            }
+        }
+        let axes = facet_normals_into(gens, normals, seen);
+        let off = &gens[3..];
+        let len = normals.len();
+        let columns = Facets::normal_columns(normals);
+        let (x, yz) = columns.split_at(len);
+        let (y, z) = yz.split_at(len);
+        let mut partial = vec![0.0; len];
+        add_abs_dots_into(x, y, z, off, &mut partial);
+        let off_l1 = off.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
+        let n_max = x.iter().chain(y).chain(z).fold(0.0f64, |m, v| m.max(v.abs()));
+        let normal_bound = Facets::normal_bound(x, y, z);
+        BoxFacets { columns, len, axes, partial, own_axis, off_l1, off_count: off.len(), n_max, normal_bound }
+    }
+
+    /// The facets against an obstacle whose generators, summed per axis,
+    /// have the lengths `obstacle_axis`. The merged axis generators
+    /// `(A_c + a_c) e_c` are added to the partial offsets, then one error
+    /// term for all the generators, with the largest `|n_i|` over every
+    /// normal in place of each normal's own (a bound on each); one pass per
+    /// facet.
+    fn facets(&self, obstacle_axis: &[f64; 3]) -> Facets {
+        use crate::interval::round::DotError;
+        let len = self.len;
+        let axis_len: [f64; 3] = std::array::from_fn(|c| add_up_nonneg(self.own_axis[c], obstacle_axis[c]));
+        assert!(axis_len.iter().all(|a| a.is_finite()), "collision facets: a non-finite generator");
+        let l1 = axis_len.iter().fold(self.off_l1, |acc, a| add_up_nonneg(acc, *a));
+        let count = self.off_count + axis_len.iter().filter(|&&a| a > 0.0).count();
+        let error = DotError::new(3, 3 * count).of(mul_up_nonneg(self.n_max, l1));
+        let mut columns = Vec::with_capacity(4 * len);
+        columns.extend_from_slice(&self.columns);
+        columns.extend_from_slice(&self.partial);
+        let (xyz, d) = columns.split_at_mut(3 * len);
+        let (x, yz) = xyz.split_at(len);
+        let (y, z) = yz.split_at(len);
+        let [ax, ay, az] = axis_len;
+        let mut offset_bound = 0.0f64;
+        for i in 0..len {
+            // `|fl(n·a e_c)| = fl(|n_c|·a)` ([`add_abs_dots_into`]); a zero
+            // length is no generator.
+            let mut di = d[i];
+            if ax > 0.0 {
+                di = add_up_nonneg(di, x[i].abs() * ax);
+            }
+            if ay > 0.0 {
+                di = add_up_nonneg(di, y[i].abs() * ay);
+            }
+            if az > 0.0 {
+                di = add_up_nonneg(di, z[i].abs() * az);
+            }
+            di = add_up_nonneg(di, error);
+            if di.is_finite() {
+                offset_bound = offset_bound.max(di);
+            }
+            d[i] = di;
+        }
+        Facets::with_bounds(columns, self.normal_bound, offset_bound)
     }
 }
 
@@ -384,15 +566,6 @@ fn facet_offsets_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f
 /// from another only by rounding (proof `collision_constraints.md`,
 /// "Parallel axis generators"). Written into `out` (cleared first).
 fn merged_generators_into<'a>(gens: impl Iterator<Item = &'a Vec3> + Clone, out: &mut Vec<Vec3>) {
-    /// The axis a generator lies on, `Some(None)` for a zero one, `None` for
-    /// any other (a non-finite entry is kept as it is, and refused later).
-    fn on_axis(g: &Vec3) -> Option<Option<usize>> {
-        match g.iter().filter(|&&x| x != 0.0).count() {
-            0 => Some(None),
-            1 if g.iter().all(|x| x.is_finite()) => Some(g.iter().position(|&x| x != 0.0)),
-            _ => None,
-        }
-    }
     let mut axis_len = [0.0f64; 3];
     for g in gens.clone() {
         if let Some(Some(c)) = on_axis(g) {
@@ -598,32 +771,27 @@ impl CollisionConstraint {
     /// [`CollisionConstraint::new`] with the centre already shared and the
     /// obstacle's generators already formed.
     fn build(occ: &Occupancy, occupancy_center: SharedCentre, obstacle_axes: &[Vec3; 3], obstacle_center: Vec3, scratch: &mut FacetScratch) -> Self {
+        match axis_lengths(obstacle_axes) {
+            Some(lengths) => Self::from_box_facets(occ, occupancy_center, &BoxFacets::new(occ, scratch), &lengths, obstacle_center),
+            None => Self::build_oriented(occ, occupancy_center, obstacle_axes, obstacle_center, scratch),
+        }
+    }
+
+    /// The constraint against an obstacle whose generators lie on the axes
+    /// with the lengths `obstacle_axis`, from the box's shared normals.
+    fn from_box_facets(occ: &Occupancy, occupancy_center: SharedCentre, shared: &BoxFacets, obstacle_axis: &[f64; 3], obstacle_center: Vec3) -> Self {
+        let facets = shared.facets(obstacle_axis);
+        let axis_offsets = shared.axes.map(|i| facets.get(i).1);
+        CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center, obstacle_center, facets, axis_offsets }
+    }
+
+    /// The constraint against an obstacle with a generator off the axes:
+    /// its normals depend on the obstacle's generators, so they are formed
+    /// for it alone.
+    fn build_oriented(occ: &Occupancy, occupancy_center: SharedCentre, obstacle_axes: &[Vec3; 3], obstacle_center: Vec3, scratch: &mut FacetScratch) -> Self {
         let FacetScratch { gens, normals, seen } = scratch;
         merged_generators_into(obstacle_axes.iter().chain(&occ.generators), gens);
-        normals.clear();
-        for i in 0..gens.len() {
-            for j in i + 1..gens.len() {
-                let c = cross(&gens[i], &gens[j]);
-                let norm = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-                if norm > 1e-12 * (1.0 + gens[i].iter().chain(&gens[j]).fold(0.0f64, |m, x| m.max(x.abs()))) {
-                    normals.push(c.map(|x| x / norm));
-                }
-            }
-        }
-        // Axis directions too (exact for degenerate generator sets).
-        normals.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        seen.clear(normals.len());
-        normals.retain(|n| {
-            // `+ 0.0` maps −0 to +0, so n and −n share one key up to the sign.
-            let sign = if n.iter().find(|x| **x != 0.0).is_some_and(|x| *x < 0.0) { -1.0 } else { 1.0 };
-            seen.insert(n.map(|x| (sign * x + 0.0).to_bits()))
-        });
-        // The axes were appended, so each is stored, or an earlier normal
-        // equal to it up to sign and signed zeros is.
-        let axes: [usize; 3] = std::array::from_fn(|c| {
-            let is_axis = |n: &Vec3| n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0;
-            normals.iter().position(is_axis).expect("every axis is a stored normal")
-        });
+        let axes = facet_normals_into(gens, normals, seen);
         let facets = Facets::new(normals, gens);
         let axis_offsets = axes.map(|i| facets.get(i).1);
         CollisionConstraint { link: occ.link.clone(), interval: occ.interval, occupancy_center, obstacle_center, facets, axis_offsets }
@@ -877,15 +1045,31 @@ impl CollisionSet {
         use rayon::prelude::*;
         let occ: Vec<&Occupancy> = occupancies.into_iter().collect();
         // Each obstacle's generators and bounding box once, not per swept box.
-        let prepared: Vec<([Vec3; 3], [Interval; 3])> = obstacles.iter().map(|ob| (ob.scaled_axes(), ob.bounding_box())).collect();
+        let prepared: Vec<([Vec3; 3], Option<[f64; 3]>, [Interval; 3])> = obstacles
+            .iter()
+            .map(|ob| {
+                let axes = ob.scaled_axes();
+                (axes, axis_lengths(&axes), ob.bounding_box())
+            })
+            .collect();
         let kept: Vec<(SharedCentre, UninternedPolys<3>, Vec<CollisionConstraint>)> = occ
             .par_iter()
             .map_init(FacetScratch::default, |scratch, o| {
                 let hull = occupancy_hull(o);
-                let mut near = obstacles.iter().zip(&prepared).filter(|(_, (_, bbox))| hulls_meet(&hull, bbox)).peekable();
+                let mut near = obstacles.iter().zip(&prepared).filter(|(_, (_, _, bbox))| hulls_meet(&hull, bbox)).peekable();
                 near.peek()?;
                 let centre = std::sync::Arc::new(o.center.clone());
-                let cs: Vec<CollisionConstraint> = near.map(|(ob, (axes, _))| CollisionConstraint::build(o, centre.clone(), axes, ob.center, scratch)).collect();
+                // The box's normals once for all its axis-aligned obstacles.
+                let mut shared: Option<BoxFacets> = None;
+                let cs: Vec<CollisionConstraint> = near
+                    .map(|(ob, (axes, lengths, _))| match lengths {
+                        Some(lengths) => {
+                            let shared = shared.get_or_insert_with(|| BoxFacets::new(o, scratch));
+                            CollisionConstraint::from_box_facets(o, centre.clone(), shared, lengths, ob.center)
+                        }
+                        None => CollisionConstraint::build_oriented(o, centre.clone(), axes, ob.center, scratch),
+                    })
+                    .collect();
                 // The centre's basis terms but for their indices, here in
                 // parallel rather than in the serial interning below.
                 let in_basis = UninternedPolys::new([&o.center[0], &o.center[1], &o.center[2]]);
@@ -1417,6 +1601,89 @@ mod tests {
             }
         }
         assert!(compared > 20_000 && orthogonal > 1_500, "{compared}, {orthogonal}");
+    }
+
+    /// The normals a swept box shares among its axis-aligned obstacles: for
+    /// each obstacle every `d_n` is at least the exact dyadic `Σ |n·g|` over
+    /// the true buffered generators (the obstacle's and the box's, before
+    /// any merge) and within a hair of it; every facet normal of the true
+    /// buffered zonotope is among the shared normals (up to sign and
+    /// rounding), so the test is as tight as the per-obstacle build's; and
+    /// the largest excess at random points is never below that build's.
+    #[test]
+    fn shared_box_facets_bound_each_obstacles_exact_sums() {
+        use super::exact::Dy;
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(51);
+        let (mut compared, mut normals_found, mut points, mut tighter) = (0usize, 0usize, 0usize, 0usize);
+        let mut scratch = FacetScratch::default();
+        for _ in 0..300 {
+            let gens: Vec<Vec3> = (0..r.gen_range(0..9))
+                .map(|_| {
+                    let mut g: Vec3 = std::array::from_fn(|_| if r.gen_bool(0.05) { r.gen_range(-1e-300..1e-300) } else { r.gen_range(-0.05..0.05) });
+                    if r.gen_bool(0.4) {
+                        let keep = r.gen_range(0..3);
+                        (0..3).filter(|&c| c != keep).for_each(|c| g[c] = if r.gen_bool(0.5) { 0.0 } else { -0.0 });
+                    }
+                    g
+                })
+                .collect();
+            let occ = Occupancy { link: String::new(), interval: 0, center: std::array::from_fn(|_| crate::constraints::KPoly::constant(0.0)), generators: gens };
+            let shared = BoxFacets::new(&occ, &mut scratch);
+            for _ in 0..4 {
+                let half: Vec3 = std::array::from_fn(|_| match r.gen_range(0..10) {
+                    0 => 0.0,
+                    1 => 5e-324,
+                    _ => r.gen_range(0.005..0.3),
+                });
+                let obstacle = BoxObstacle::axis_aligned(std::array::from_fn(|_| r.gen_range(-0.2..0.2)), half);
+                let axes = obstacle.scaled_axes();
+                let lengths = axis_lengths(&axes).expect("an axis-aligned obstacle");
+                let con = CollisionConstraint::from_box_facets(&occ, std::sync::Arc::new(occ.center.clone()), &shared, &lengths, obstacle.center);
+                let truth: Vec<Vec3> = axes.iter().chain(&occ.generators).copied().collect();
+                let l1: f64 = truth.iter().flatten().map(|x| x.abs()).sum();
+                let facets: Vec<(Vec3, f64)> = con.facets().collect();
+                for (n, d) in &facets {
+                    let exact = truth.iter().fold(Dy::zero(), |acc, g| acc.add(&(0..3).fold(Dy::zero(), |dot, c| dot.add(&Dy::from_f64(n[c]).mul(&Dy::from_f64(g[c])))).abs()));
+                    assert!(exact.le(&Dy::from_f64(*d)), "normal {n:?}: {d} below the exact sum {}", exact.approx());
+                    assert!(*d <= exact.approx() * (1.0 + 1e-13) + 1e-15 * l1 + 1e-300, "normal {n:?}: {d} far above {}", exact.approx());
+                    compared += 1;
+                }
+                for (c, &i) in shared.axes.iter().enumerate() {
+                    let (n, d) = facets[i];
+                    assert!(n[c].abs() == 1.0 && n[(c + 1) % 3] == 0.0 && n[(c + 2) % 3] == 0.0 && d == con.axis_offsets[c]);
+                }
+                // The true zonotope's facet normals (pairs not nearly parallel).
+                let big: Vec<&Vec3> = truth.iter().filter(|g| g.iter().any(|x| x.abs() > 1e-6)).collect();
+                for (i, a) in big.iter().enumerate() {
+                    for b in &big[i + 1..] {
+                        let m = cross(a, b);
+                        let norm = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+                        if norm < 1e-6 {
+                            continue;
+                        }
+                        let m = m.map(|x| x / norm);
+                        let close = facets.iter().any(|(n, _)| (n[0] * m[0] + n[1] * m[1] + n[2] * m[2]).abs() > 1.0 - 1e-9);
+                        assert!(close, "facet normal {m:?} of the buffered zonotope is not shared");
+                        normals_found += 1;
+                    }
+                }
+                let alone = {
+                    let mut own = FacetScratch::default();
+                    CollisionConstraint::build_oriented(&occ, std::sync::Arc::new(occ.center.clone()), &axes, obstacle.center, &mut own)
+                };
+                for _ in 0..20 {
+                    let rel: Vec3 = std::array::from_fn(|_| r.gen_range(-0.5..0.5));
+                    let (a, b) = (con.max_excess(&rel, f64::INFINITY), alone.max_excess(&rel, f64::INFINITY));
+                    // The shared normals hold the per-obstacle build's (up to
+                    // rounding) and, where an axis has no generator, more.
+                    assert!(a >= b - 1e-12, "shared {a} below alone {b} at {rel:?}");
+                    points += 1;
+                    tighter += usize::from(a > b + 1e-12);
+                }
+            }
+        }
+        assert!(compared > 12_000 && normals_found > 15_000 && points == 24_000, "{compared}, {normals_found}, {points}");
+        println!("shared box facets: {compared} offsets, {normals_found} zonotope normals, {points} points ({tighter} tighter than the per-obstacle build)");
     }
 
     /// The far-pair shortcut never changes the answer of the 15-axis test:
