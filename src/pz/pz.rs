@@ -40,6 +40,29 @@ pub enum IntervalAs<'a> {
 #[derive(Clone, Debug)]
 pub struct LaneMask(Vec<u64>);
 
+/// Whether every float is finite, in a form that runs in vector lanes: for
+/// a finite `x`, `x − x` is `+0`; for `±∞` or NaN it is NaN, and a NaN stays
+/// NaN in a sum. (`is_finite` per entry, or-ed, ran one entry at a time.)
+#[inline]
+fn all_finite(xs: &[f64]) -> bool {
+    let (chunks, rest) = xs.as_chunks::<4>();
+    let mut acc = [0.0f64; 4];
+    for c in chunks {
+        for i in 0..4 {
+            acc[i] += c[i] - c[i];
+        }
+    }
+    let tail = rest.iter().fold(0.0, |a, x| a + (x - x));
+    acc.into_iter().chain([tail]).all(|a| a == 0.0)
+}
+
+/// Whether every entry is `±0` (so `x == 0.0` for each): the bits without
+/// the sign are zero, an integer test that needs no compare per entry.
+#[inline]
+fn is_zero<const N: usize>(g: &[f64; N]) -> bool {
+    g.iter().fold(0u64, |a, x| a | (x.to_bits() << 1)) == 0
+}
+
 impl<const N: usize> Pz<N> {
     /// The point `c`.
     ///
@@ -161,10 +184,7 @@ impl<const N: usize> Pz<N> {
     /// A coefficient that overflowed to a non-finite value is replaced by an
     /// infinite remainder in its component (sound: the whole line).
     pub(crate) fn sanitize(mut self) -> Self {
-        // One pass without a branch per entry (an OR of the tests).
-        let finite = |bad: bool, x: &f64| bad | !x.is_finite();
-        let any_bad = self.coeffs.as_flattened().iter().fold(false, finite) | self.center.iter().fold(false, finite);
-        if !any_bad {
+        if all_finite(self.coeffs.as_flattened()) && all_finite(&self.center) {
             return self;
         }
         for k in 0..N {
@@ -181,7 +201,7 @@ impl<const N: usize> Pz<N> {
     /// Drop monomials whose coefficient is exactly zero (exact, no rounding).
     pub(crate) fn prune(mut self) -> Self {
         // Count the all-zero coefficients without branching on each.
-        let zeros: usize = self.coeffs.iter().map(|g| g.iter().fold(true, |zero, &x| zero & (x == 0.0)) as usize).sum();
+        let zeros: usize = self.coeffs.iter().map(|g| is_zero(g) as usize).sum();
         if zeros == 0 {
             return self;
         }
@@ -189,7 +209,7 @@ impl<const N: usize> Pz<N> {
         let mut rows = Vec::with_capacity(self.rows.len());
         let mut coeffs = Vec::with_capacity(self.coeffs.len());
         for (i, g) in self.coeffs.iter().enumerate() {
-            if g.iter().any(|&x| x != 0.0) {
+            if !is_zero(g) {
                 rows.extend_from_slice(&self.rows[i * w..(i + 1) * w]);
                 coeffs.push(*g);
             }
@@ -404,5 +424,44 @@ impl Pz<1> {
     /// `Domain` if the interval is unbounded.
     pub fn from_interval(iv: Interval, how: IntervalAs<'_>) -> Result<Self> {
         Pz::from_intervals([iv], how)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{all_finite, is_zero};
+
+    /// The lane forms give the per-entry tests' answers on every sign,
+    /// subnormals, zeros, infinities, NaNs and random bit patterns, at every
+    /// length around the chunk size and at every position of the odd entry.
+    #[test]
+    fn lane_tests_equal_the_per_entry_tests() {
+        let special = [0.0, -0.0, f64::from_bits(1), -f64::from_bits(1), f64::MIN_POSITIVE, f64::MAX, -f64::MAX, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN, 1.0, -1.0];
+        let mut next = crate::test_rng::xorshift64(0x2545_F491_4F6C_DD1D);
+        let (mut checked, mut non_finite, mut zeros) = (0usize, 0usize, 0usize);
+        for len in 0..12 {
+            for _ in 0..2_000 {
+                // Mostly finite and zero entries (a quarter all signed
+                // zeros but the odd one), so both answers occur.
+                let zero_fill = next() % 4 == 0;
+                let mut xs: Vec<f64> = (0..len).map(|_| if zero_fill { if next() % 2 == 0 { 0.0 } else { -0.0 } } else if next() % 3 == 0 { 0.0 } else { 1.5 }).collect();
+                if len > 0 {
+                    let at = (next() % len as u64) as usize;
+                    xs[at] = if next() % 2 == 0 { special[(next() % special.len() as u64) as usize] } else { f64::from_bits(next()) };
+                }
+                assert_eq!(all_finite(&xs), xs.iter().all(|x| x.is_finite()), "{xs:?}");
+                non_finite += usize::from(!xs.iter().all(|x| x.is_finite()));
+                if let Ok(g) = <[f64; 9]>::try_from(xs.as_slice()) {
+                    assert_eq!(is_zero(&g), g.iter().all(|&x| x == 0.0), "{g:?}");
+                    zeros += usize::from(is_zero(&g));
+                }
+                if let Ok(g) = <[f64; 3]>::try_from(xs.as_slice()) {
+                    assert_eq!(is_zero(&g), g.iter().all(|&x| x == 0.0), "{g:?}");
+                    zeros += usize::from(is_zero(&g));
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked == 24_000 && non_finite > 1_000 && zeros > 50, "{checked}, {non_finite}, {zeros}");
     }
 }

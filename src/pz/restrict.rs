@@ -116,9 +116,10 @@ impl<const N: usize> Pz<N> {
         // errors are bounded in aggregate below.
         let mut center = self.center;
         // Every entry's first term is written, the later ones added, in the
-        // order they arrive (the coefficients are written in place, so that
-        // the sums stay in registers).
-        let mut coeffs: Vec<[f64; N]> = vec![[0.0; N]; entries];
+        // order they arrive. Entries are numbered in the order of their first
+        // terms, so each first term is the next entry: it is pushed, and the
+        // coefficients are not zeroed first (`reports/bench/reach.md`).
+        let mut coeffs: Vec<[f64; N]> = Vec::with_capacity(entries);
         let mut next = targets.iter();
         for (i, g) in self.coeffs.iter().enumerate() {
             let a = lane(self.row(i), l) as usize;
@@ -127,8 +128,8 @@ impl<const N: usize> Pz<N> {
                 match *target {
                     None => (0..N).for_each(|k| center[k] += g[k] * f),
                     Some((e, true)) => {
-                        let out = &mut coeffs[e as usize];
-                        (0..N).for_each(|k| out[k] = g[k] * f);
+                        debug_assert_eq!(e as usize, coeffs.len(), "entries numbered by first arrival");
+                        coeffs.push(std::array::from_fn(|k| g[k] * f));
                     }
                     Some((e, false)) => {
                         let out = &mut coeffs[e as usize];
@@ -138,6 +139,7 @@ impl<const N: usize> Pz<N> {
             }
         }
         debug_assert!(next.next().is_none(), "one target per expanded term");
+        assert_eq!(coeffs.len(), entries, "restriction: every output entry has a first term");
         // An output sums at most `max_a + 1` terms from monomials that differ
         // only in lane `v`, one product each, and the centre also the old
         // centre: every term goes through at most `max_a + 3` operations.
