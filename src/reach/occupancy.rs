@@ -54,6 +54,10 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut GeneratorBoxing) -> [KPoly; 3] {
     // Most monomials have a factor other than `k`: one mask test per word
     // finds them before the monomial is read factor by factor.
     let k_lanes = p.lanes_where(|v| v.is_k() && (v.index() as usize) < n_joints);
+    // The generators are handed over in one batch, in the order they are
+    // found: the boxing sees the same sequence as when each was pushed, and
+    // its per-call work is done once rather than per generator.
+    let mut others: Vec<Vec3> = Vec::with_capacity(p.len());
     for i in 0..p.len() {
         let g = p.coeff(i);
         if p.only_in(i, &k_lanes) && k_factors_into(p, i, n_joints, &mut m) {
@@ -65,9 +69,10 @@ fn split(p: &Pz<3>, n_joints: usize, gens: &mut GeneratorBoxing) -> [KPoly; 3] {
                 }
             }
         } else {
-            gens.push(g);
+            others.push(g);
         }
     }
+    gens.extend(others.iter().copied());
     let r = p.remainder();
     for c in 0..3 {
         let rc = add_up_nonneg(r[c], small[c]);
