@@ -354,10 +354,15 @@ fn hulls_meet(a: &[Interval; 3], b: &[Interval; 3]) -> bool {
 /// in length.
 #[track_caller]
 fn facet_offsets_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f64]) {
+    use crate::interval::round::DotError;
     let l1 = gens.iter().flatten().fold(0.0, |acc, v| add_up_nonneg(acc, v.abs()));
     d.fill(0.0);
     add_abs_dots_into(x, y, z, gens, d);
-    add_dot_error_into(x, y, z, l1, gens.len(), d);
+    let error = DotError::new(3, 3 * gens.len());
+    for i in 0..d.len() {
+        let n_max = x[i].abs().max(y[i].abs()).max(z[i].abs());
+        d[i] = add_up_nonneg(d[i], error.of(mul_up_nonneg(n_max, l1)));
+    }
 }
 
 /// The loop of [`facet_offsets_into`]: each `|fl(n·g)|` added to `d`
@@ -393,18 +398,6 @@ fn add_abs_dots_into(x: &[f64], y: &[f64], z: &[f64], gens: &[Vec3], d: &mut [f6
     }
 }
 
-/// The error term of [`facet_offsets_into`] added to `d`: the rounding of
-/// `count` dot products over generators whose absolute entries sum to at
-/// most `l1`.
-fn add_dot_error_into(x: &[f64], y: &[f64], z: &[f64], l1: f64, count: usize, d: &mut [f64]) {
-    use crate::interval::round::{mul_up_nonneg, DotError};
-    let error = DotError::new(3, 3 * count);
-    for i in 0..d.len() {
-        let n_max = x[i].abs().max(y[i].abs()).max(z[i].abs());
-        d[i] = add_up_nonneg(d[i], error.of(mul_up_nonneg(n_max, l1)));
-    }
-}
-
 /// The unit normals of the generator pairs' cross products (those not
 /// nearly parallel), and the coordinate axes, written into `normals`
 /// without a normal equal to an earlier one up to sign and signed zeros;
@@ -437,17 +430,26 @@ fn facet_normals_into(gens: &[Vec3], normals: &mut Vec<Vec3>, seen: &mut crate::
 }
 
 /// Per coordinate axis, the upward sum of `|a|` over the generators
-/// `a e_c` along it, or `None` if a generator has two non-zero entries or a
-/// non-finite one (zero generators add nothing).
-fn axis_lengths<'a>(gens: impl IntoIterator<Item = &'a Vec3>) -> Option<[f64; 3]> {
+/// `a e_c` along it (in their order; zero generators add nothing), with
+/// every other generator, in order, given to `off_axis`.
+fn axis_sums<'a>(gens: impl IntoIterator<Item = &'a Vec3>, mut off_axis: impl FnMut(&'a Vec3)) -> [f64; 3] {
     let mut lengths = [0.0f64; 3];
     for g in gens {
-        match on_axis(g)? {
-            Some(c) => lengths[c] = add_up_nonneg(lengths[c], g[c].abs()),
-            None => {}
+        match on_axis(g) {
+            Some(Some(c)) => lengths[c] = add_up_nonneg(lengths[c], g[c].abs()),
+            Some(None) => {}
+            None => off_axis(g),
         }
     }
-    Some(lengths)
+    lengths
+}
+
+/// [`axis_sums`] of generators that all lie on the axes, or `None` if one
+/// has two non-zero entries or a non-finite one.
+fn axis_lengths<'a>(gens: impl IntoIterator<Item = &'a Vec3>) -> Option<[f64; 3]> {
+    let mut all_on_axes = true;
+    let lengths = axis_sums(gens, |_| all_on_axes = false);
+    all_on_axes.then_some(lengths)
 }
 
 /// The axis a generator lies on, `Some(None)` for a zero one, `None` for
@@ -491,14 +493,7 @@ impl BoxFacets {
         let FacetScratch { gens, normals, seen } = scratch;
         gens.clear();
         gens.extend([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        let mut own_axis = [0.0f64; 3];
-        for g in &occ.generators {
-            match on_axis(g) {
-                Some(Some(c)) => own_axis[c] = add_up_nonneg(own_axis[c], g[c].abs()),
-                Some(None) => {}
-                None => gens.push(*g),
-            }
-        }
+        let own_axis = axis_sums(&occ.generators, |g| gens.push(*g));
         let axes = facet_normals_into(gens, normals, seen);
         let off = &gens[3..];
         let len = normals.len();
@@ -566,12 +561,7 @@ impl BoxFacets {
 /// from another only by rounding (proof `collision_constraints.md`,
 /// "Parallel axis generators"). Written into `out` (cleared first).
 fn merged_generators_into<'a>(gens: impl Iterator<Item = &'a Vec3> + Clone, out: &mut Vec<Vec3>) {
-    let mut axis_len = [0.0f64; 3];
-    for g in gens.clone() {
-        if let Some(Some(c)) = on_axis(g) {
-            axis_len[c] = add_up_nonneg(axis_len[c], g[c].abs());
-        }
-    }
+    let axis_len = axis_sums(gens.clone(), |_| {});
     out.clear();
     out.extend((0..3).filter(|&c| axis_len[c] > 0.0).map(|c| {
         let mut e = [0.0; 3];

@@ -123,7 +123,9 @@ impl<const N: usize> Pz<N> {
         let mut next = targets.iter();
         for (i, g) in self.coeffs.iter().enumerate() {
             let a = lane(self.row(i), l) as usize;
-            // `zip` asks `next` only while `mids[a]` has a factor.
+            // `zip` asks `next` only while `mids[a]` has a factor, so a
+            // short list must be refused here, not passed over.
+            assert!(next.len() >= mids[a].len(), "restriction: one target per expanded term");
             for (&f, target) in mids[a].iter().zip(next.by_ref()) {
                 match *target {
                     None => (0..N).for_each(|k| center[k] += g[k] * f),
@@ -138,7 +140,7 @@ impl<const N: usize> Pz<N> {
                 }
             }
         }
-        debug_assert!(next.next().is_none(), "one target per expanded term");
+        assert!(next.next().is_none(), "restriction: one target per expanded term");
         assert_eq!(coeffs.len(), entries, "restriction: every output entry has a first term");
         // An output sums at most `max_a + 1` terms from monomials that differ
         // only in lane `v`, one product each, and the centre also the old
